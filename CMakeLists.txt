@@ -27,7 +27,12 @@ find_package(SQLite3 REQUIRED)
 find_package(OpenSSL REQUIRED)
 find_package(Threads REQUIRED)
 
-
+# ccache, when installed, makes rebuilds in several worktrees cheap; it is optional.
+find_program(RMX_CCACHE ccache)
+if(RMX_CCACHE AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
+  set(CMAKE_C_COMPILER_LAUNCHER ${RMX_CCACHE})
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${RMX_CCACHE})
+endif()
 
 file(READ ${CMAKE_SOURCE_DIR}/config/cyclonedds/loopback.xml RMX_LOOPBACK_XML)
 add_subdirectory(idl)
