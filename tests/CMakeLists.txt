@@ -31,3 +31,12 @@ if(integration_srcs AND TARGET rmxd AND TARGET rmxctl)
   add_dependencies(integration_tests rmxd rmxctl)
   gtest_discover_tests(integration_tests PROPERTIES LABELS integration RUN_SERIAL TRUE TIMEOUT 180 DISCOVERY_TIMEOUT 60)
 endif()
+
+# Helpers shared by the tools (tools/common) that need no daemon.
+file(GLOB tools_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/tools/*.cc)
+if(tools_srcs AND TARGET rmx_progress)
+  add_executable(unit_tools ${tools_srcs})
+  target_link_libraries(unit_tools PRIVATE rmx_progress nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main)
+  gtest_discover_tests(unit_tools PROPERTIES LABELS unit TIMEOUT 60 DISCOVERY_TIMEOUT 60)
+endif()
+

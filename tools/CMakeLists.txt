@@ -13,10 +13,15 @@ target_link_libraries(rmx-inject PRIVATE rmx_net rmx_learn rmx_core CLI11::CLI11
 add_executable(rmx-sim rmxsim/main.cc)
 target_link_libraries(rmx-sim PRIVATE rmx_sim rmx_core CLI11::CLI11)
 
+# Progress display for long runs (seed k of n, elapsed, time left): reproductions and benchmarks.
+add_library(rmx_progress STATIC common/progress.cc)
+target_include_directories(rmx_progress PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(rmx_progress PRIVATE nlohmann_json::nlohmann_json)
+
 # Shared by the reproduction and benchmark tools: drive a team of real rmxd processes.
 add_library(rmx_team STATIC common/team.cc)
 target_include_directories(rmx_team PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(rmx_team PUBLIC rmx_net rmx_core)
+target_link_libraries(rmx_team PUBLIC rmx_net rmx_core rmx_progress)
 
 # Reproductions of the papers: tools/repro/<name>/*.cc, each a program linked with the team driver.
 file(GLOB repro_dirs LIST_DIRECTORIES true ${CMAKE_CURRENT_SOURCE_DIR}/repro/*)

@@ -19,6 +19,7 @@
 #include <numeric>
 #include <sstream>
 
+#include "common/progress.h"
 #include "common/team.h"
 #include "sim/sensor.h"
 #include "sim/world.h"
@@ -212,10 +213,10 @@ int Run(int argc, char** argv) {
   // (n/34 per object, rounded up), then the receiver negotiates with the sender.
   std::map<int, std::vector<double>> correct, mapped;
   const auto& c0 = conditions[0];
+  tools::Progress progress_a("(a) run", seeds * int(shared_counts.size()));
   for (int seed = 1; seed <= seeds; seed++) {
     for (int n : shared_counts) {
-      std::fprintf(stderr, "(a) seed %d/%d, %d shared instances (%.0f s elapsed)\n", seed, seeds, n,
-                   std::chrono::duration<double>(Clock::now() - t_start).count());
+      progress_a.Next("seed " + std::to_string(seed) + "/" + std::to_string(seeds) + ", " + std::to_string(n) + " shared instances");
       auto team = tools::Team::Create(domain, work + "/a-" + std::to_string(seed) + "-" + std::to_string(n));
       if (!team.ok()) return std::fprintf(stderr, "%s\n", team.status().ToString().c_str()), 1;
       tools::Team& t = **team;
@@ -257,10 +258,11 @@ int Run(int argc, char** argv) {
   std::map<std::string, std::vector<double>> mapping_correct;
   const std::vector<std::string> kLearners = {"objects-own", "objects-transfer", "objects-transfer-learn",
                                               "raw-own", "raw-transfer", "raw-transfer-learn"};
+  progress_a.Finish();
+  tools::Progress progress_b("(b) run", int(conditions.size()) * seeds_b);
   for (const auto& c : conditions) {
     for (int seed = 1; seed <= seeds_b; seed++) {
-      std::fprintf(stderr, "(b) %s, seed %d/%d (%.0f s elapsed)\n", c.name.c_str(), seed, seeds_b,
-                   std::chrono::duration<double>(Clock::now() - t_start).count());
+      progress_b.Next(c.name + ", seed " + std::to_string(seed) + "/" + std::to_string(seeds_b));
       auto team = tools::Team::Create(domain + 1, work + "/b-" + std::to_string(seed) + "-" + c.sender.profile);
       if (!team.ok()) return 1;
       tools::Team& t = **team;
@@ -319,6 +321,7 @@ int Run(int argc, char** argv) {
       }
     }
   }
+  progress_b.Finish();
 
   // ---- report -----------------------------------------------------------------------------------
   std::ofstream md(out + "/kira.md");

@@ -160,8 +160,11 @@ DigitsOutcome RunDigits(const Settings& settings) {
       return o;
     }
     o.joint.push_back(*joint);
-    std::fprintf(stderr, "%s: before %.3f after %.3f (replica %.3f -> %.3f), naive %.3f, joint %.3f\n",
-                 spec.label.c_str(), r->before, r->after, r->replica_before, r->replica_after, r->naive, *joint);
+    char line[512];
+    std::snprintf(line, sizeof line, "%s: before %.3f after %.3f (replica %.3f -> %.3f), naive %.3f, joint %.3f",
+                  spec.label.c_str(), r->before, r->after, r->replica_before, r->replica_after, r->naive, *joint);
+    if (settings.progress) settings.progress->Print(line);
+    else std::fprintf(stderr, "%s\n", line);
     o.runs.push_back(std::move(r).value());
   }
   return o;

@@ -42,6 +42,9 @@ int main(int argc, char** argv) {
   for (int i = 1; i < argc; i++) s.command_line += std::string(" ") + argv[i];
 
   const auto t0 = std::chrono::steady_clock::now();
+  // One step per target/source pair run: every scenario's seeds, then the digits' seeds.
+  tools::Progress progress("pair run", int(s.scenarios.size()) * s.seeds + (s.digits ? s.digit_seeds : 0));
+  s.progress = &progress;
   auto terrain = repro::RunTerrain(s);
   if (!terrain.ok()) {
     std::fprintf(stderr, "repro-replay: %s\n", terrain.status().ToString().c_str());
@@ -54,6 +57,8 @@ int main(int argc, char** argv) {
   } else {
     digits.status = Status::FailedPrecondition("skipped (--no-digits or --quick)");
   }
+  progress.Finish();
+  s.progress = nullptr;
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   Status w = repro::WriteReport(s, *terrain, digits, seconds);
   if (!w.ok()) {

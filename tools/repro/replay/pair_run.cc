@@ -209,6 +209,7 @@ Status OverDds(const Settings& settings, const PairSpec& s, const std::string& w
 }  // namespace
 
 Result<PairResult> RunPair(const Settings& settings, const PairSpec& spec, const std::string& workdir) {
+  if (settings.progress) settings.progress->Next(spec.label);
   PairResult r;
   RMX_RETURN_IF_ERROR(InProcess(spec, &r).Annotate(spec.label + " in process"));
   if (settings.dds) {

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "common/progress.h"
 #include "common/team.h"
 #include "core/dataset.h"
 #include "core/status.h"
@@ -31,6 +32,7 @@ struct Settings {
   int steps_per_patch = 100;
   int epochs = 10;                       // M
   std::string command_line;              // for the report
+  tools::Progress* progress = nullptr;   // pair runs done of all; null = no progress display
 };
 
 // One target/source pair: each robot's own data, the test set, the learner's replay options.

@@ -108,10 +108,13 @@ Result<std::vector<ScenarioOutcome>> RunTerrain(const Settings& settings) {
       spec.test = sim::Traverse(sc.test, uint64_t(seed), traverse);
       const std::string dir = settings.workdir + "/" + name + "-" + std::to_string(seed);
       RMX_ASSIGN_OR_RETURN(PairResult r, RunPair(settings, spec, dir));
-      std::fprintf(stderr, "%s: before %.3f after %.3f (replica %.3f -> %.3f, checksum %s), naive %.3f, eps=0 %.3f\n",
-                   spec.label.c_str(), r.before, r.after, r.replica_before, r.replica_after,
-                   !settings.dds ? "not compared" : r.checksum == r.replica_checksum ? "equal" : "DIFFERS", r.naive,
-                   r.no_delete);
+      char line[512];
+      std::snprintf(line, sizeof line, "%s: before %.3f after %.3f (replica %.3f -> %.3f, checksum %s), naive %.3f, eps=0 %.3f",
+                    spec.label.c_str(), r.before, r.after, r.replica_before, r.replica_after,
+                    !settings.dds ? "not compared" : r.checksum == r.replica_checksum ? "equal" : "DIFFERS", r.naive,
+                    r.no_delete);
+      if (settings.progress) settings.progress->Print(line);
+      else std::fprintf(stderr, "%s\n", line);
       if (seed == 1) {
         std::error_code ec;
         std::filesystem::create_directories(settings.workdir + "/plots", ec);
