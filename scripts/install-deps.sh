@@ -12,6 +12,7 @@ PACKAGES=(
   libgtest-dev
   libsqlite3-dev libssl-dev
   gnuplot-nox
+  iproute2 iputils-ping jq
   opencv-doc
 )
 

@@ -40,3 +40,9 @@ if(tools_srcs AND TARGET rmx_progress)
   gtest_discover_tests(unit_tools PROPERTIES LABELS unit TIMEOUT 60 DISCOVERY_TIMEOUT 60)
 endif()
 
+# Three robots on three network namespaces joined by a bridge (root only; skips otherwise, exit 77).
+if(TARGET rmxd AND TARGET rmxctl AND TARGET rmx-sim)
+  add_test(NAME netns.multihost
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/netns/multihost_test.sh ${CMAKE_BINARY_DIR}/bin ${CMAKE_SOURCE_DIR})
+  set_tests_properties(netns.multihost PROPERTIES LABELS netns RUN_SERIAL TRUE TIMEOUT 200 SKIP_RETURN_CODE 77)
+endif()
