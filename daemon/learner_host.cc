@@ -183,6 +183,14 @@ Result<core::WireModel> LearnerHost::StoreSnapshot(const std::string& name, cons
   m.learner = name;
   m.version = store_->MaxVersion(robot_id_, name) + 1;
   if (provenance) m.provenance = *provenance;
+  // The versions of the learners whose scores it was built over (inputs_from): `rmxctl lineage` shows
+  // them beside the merge sources.
+  if (!h.config.inputs_from.empty()) {
+    std::string inputs;
+    for (const auto& up : h.config.inputs_from)
+      inputs += (inputs.empty() ? "" : ",") + core::ModelId(robot_id_, up, store_->MaxVersion(robot_id_, up));
+    m.provenance.notes["inputs"] = inputs;
+  }
   core::WireModel wire = core::Seal(m);
   // Stored before it is published: a version that was seen by a peer is always in our store.
   RMX_RETURN_IF_ERROR(store_->PutModel(wire, /*own=*/true, "own"));

@@ -9,15 +9,21 @@
 
 namespace rmx::ctl {
 
+Result<std::unique_ptr<net::Client>> OpenClient(const Ctl& ctl) {
+  auto client = net::Client::Open({ctl.domain, ctl.dds_config});
+  if (!client.ok()) std::fprintf(stderr, "rmxctl: %s\n", client.status().message().c_str());
+  return client;
+}
+
 Result<Json> Call(const Ctl& ctl, const std::string& verb, const Json& args, int* exit_code) {
   *exit_code = 1;
-  auto client = net::Client::Open({ctl.domain, ctl.dds_config});
-  if (!client.ok()) {
-    std::fprintf(stderr, "rmxctl: %s\n", client.status().message().c_str());
-    return client.status();
-  }
-  auto reply = (*client)->Call(ctl.robot, verb, core::ToCbor(args),
-                               std::chrono::milliseconds(int64_t(ctl.timeout_s * 1000)));
+  RMX_ASSIGN_OR_RETURN(auto client, OpenClient(ctl));
+  return Call(*client, ctl, verb, args, exit_code);
+}
+
+Result<Json> Call(net::Client& client, const Ctl& ctl, const std::string& verb, const Json& args, int* exit_code) {
+  *exit_code = 1;
+  auto reply = client.Call(ctl.robot, verb, core::ToCbor(args), std::chrono::milliseconds(int64_t(ctl.timeout_s * 1000)));
   if (!reply.ok()) {
     std::fprintf(stderr, "rmxctl: %s\n", reply.status().message().c_str());
     return reply.status();
@@ -39,6 +45,10 @@ Result<Json> Call(const Ctl& ctl, const std::string& verb, const Json& args, int
 void PrintJson(const Json& doc) { std::cout << doc.dump(2) << "\n"; }
 
 void PrintTable(const std::vector<std::string>& header, const std::vector<std::vector<std::string>>& rows) {
+  PrintTable(std::cout, header, rows);
+}
+
+void PrintTable(std::ostream& os, const std::vector<std::string>& header, const std::vector<std::vector<std::string>>& rows) {
   std::vector<size_t> w(header.size());
   for (size_t i = 0; i < header.size(); i++) w[i] = header[i].size();
   for (const auto& r : rows)
@@ -49,11 +59,11 @@ void PrintTable(const std::vector<std::string>& header, const std::vector<std::v
       const std::string cell = i < r.size() ? r[i] : "";
       out += cell + (i + 1 < w.size() ? std::string(w[i] - cell.size() + 2, ' ') : "");
     }
-    std::cout << out << "\n";
+    os << out << "\n";
   };
   line(header);
   for (const auto& r : rows) line(r);
-  if (rows.empty()) std::cout << "(none)\n";
+  if (rows.empty()) os << "(none)\n";
 }
 
 std::string Fmt(double v, int decimals) {

@@ -2,11 +2,17 @@
 #pragma once
 
 #include <CLI/CLI.hpp>
+#include <memory>
+#include <ostream>
 #include <string>
 #include <vector>
 
 #include "core/cbor.h"
 #include "core/status.h"
+
+namespace rmx::net {
+class Client;
+}
 
 namespace rmx::ctl {
 
@@ -29,11 +35,15 @@ struct Verb {
 // Calls `verb` on the target daemon. On failure prints one line to stderr and returns the exit code
 // in `exit_code` (1 no answer / runtime failure, 2 usage error reported by the daemon).
 Result<Json> Call(const Ctl& ctl, const std::string& verb, const Json& args, int* exit_code);
+// The same over an open client, for verbs that make many calls (watch, lineage).
+Result<std::unique_ptr<net::Client>> OpenClient(const Ctl& ctl);
+Result<Json> Call(net::Client& client, const Ctl& ctl, const std::string& verb, const Json& args, int* exit_code);
 
 // Prints `doc` as one JSON document on stdout.
 void PrintJson(const Json& doc);
 // Prints an aligned table for people.
 void PrintTable(const std::vector<std::string>& header, const std::vector<std::vector<std::string>>& rows);
+void PrintTable(std::ostream& os, const std::vector<std::string>& header, const std::vector<std::vector<std::string>>& rows);
 std::string Fmt(double v, int decimals = 3);
 std::string Ago(int64_t ms_since_epoch);
 
@@ -49,6 +59,9 @@ Verb AddEval(CLI::App& app, Ctl& ctl);
 Verb AddObserve(CLI::App& app, Ctl& ctl);
 Verb AddNegotiate(CLI::App& app, Ctl& ctl);
 Verb AddMappings(CLI::App& app, Ctl& ctl);
+Verb AddWatch(CLI::App& app, Ctl& ctl);
+Verb AddLineage(CLI::App& app, Ctl& ctl);
+Verb AddPlot(CLI::App& app, Ctl& ctl);
 
 // CSV rows as the daemon's dataset argument: {"features", "x", "labels", "context_ids"}.
 // Prints each malformed row ("FILE:LINE: reason") to stderr; returns the arguments, or the

@@ -15,7 +15,8 @@ int main(int argc, char** argv) {
   app.add_flag("--json", ctl.json, "print one JSON document on stdout");
   const Verb verbs[] = {AddPeers(app, ctl), AddModels(app, ctl), AddShow(app, ctl), AddStats(app, ctl),
                         AddTrain(app, ctl), AddPublish(app, ctl), AddIngest(app, ctl), AddEval(app, ctl),
-                        AddObserve(app, ctl), AddNegotiate(app, ctl), AddMappings(app, ctl)};
+                        AddObserve(app, ctl), AddNegotiate(app, ctl), AddMappings(app, ctl),
+                        AddWatch(app, ctl), AddLineage(app, ctl), AddPlot(app, ctl)};
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
