@@ -39,6 +39,7 @@ add_subdirectory(idl)
 add_subdirectory(lib)
 add_subdirectory(daemon)
 add_subdirectory(tools)
+add_subdirectory(packaging)
 
 if(RMX_BUILD_TESTS)
   enable_testing()

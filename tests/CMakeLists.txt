@@ -46,3 +46,9 @@ if(TARGET rmxd AND TARGET rmxctl AND TARGET rmx-sim)
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/netns/multihost_test.sh ${CMAKE_BINARY_DIR}/bin ${CMAKE_SOURCE_DIR})
   set_tests_properties(netns.multihost PROPERTIES LABELS netns RUN_SERIAL TRUE TIMEOUT 200 SKIP_RETURN_CODE 77)
 endif()
+
+# The .deb: built with CPack from this build directory, installed with dpkg, started, removed (root only).
+if(TARGET rmxd AND TARGET rmxctl)
+  add_test(NAME package.install COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/package/install_test.sh ${CMAKE_BINARY_DIR})
+  set_tests_properties(package.install PROPERTIES LABELS package RUN_SERIAL TRUE TIMEOUT 300 SKIP_RETURN_CODE 77)
+endif()
