@@ -188,6 +188,10 @@ echo; echo "== transfer: robot-b adopted robot-a's object classifier (provenance
 awk -v a="$acc" 'BEGIN { exit !(a > 0.5) }' || fail "transferred classifier accuracy $acc"
 ctl robot-b models
 counters transfer
+echo; echo "== rmxctl lineage objects on robot-b: what its classifier rests on, across the hosts"
+ctl robot-b lineage objects
+ctl robot-b --json lineage objects | jq -e '.robots == ["robot-a", "robot-b"]' >/dev/null \
+  || fail "lineage of robot-b/objects does not name robot-a and robot-b"
 
 # --- what crossed which link
 echo; echo "== traffic per link and phase (bridge-side veth counters; rx = sent by the robot, tx = sent to it)"
