@@ -193,6 +193,12 @@ ctl robot-b lineage objects
 ctl robot-b --json lineage objects | jq -e '.robots == ["robot-a", "robot-b"]' >/dev/null \
   || fail "lineage of robot-b/objects does not name robot-a and robot-b"
 
+# --- 5 s without any rmxctl call: what three daemons send when nothing happens (heartbeats,
+# participant announcements). Every rmxctl call above joined the domain as a participant of its
+# own, and its discovery is part of the other phases' traffic.
+sleep 5
+counters idle-5s
+
 # --- what crossed which link
 echo; echo "== traffic per link and phase (bridge-side veth counters; rx = sent by the robot, tx = sent to it)"
 awk '
