@@ -133,6 +133,36 @@ TEST(Views, PlotWritesAPngAndRefusesBadData) {
   EXPECT_NE(bad.err.find("bad.dat:2: 'x' is not a number"), std::string::npos) << bad.err;
   CmdResult cols = RunCommand({Bin("rmxctl"), "plot", dir.File("curve.dat"), "--out", png, "--y", "7"}, 30);
   EXPECT_EQ(cols.rc, 2);
+
+  // Curves over time from what `rmxctl --json watch` recorded: counters and learner figures.
+  {
+    std::ofstream log(dir.File("watch.jsonl"));
+    Json f1 = {{"time_ms", 1000}, {"ok", true}, {"models", Json::array()},
+               {"stats", {{"peers_alive", 0}, {"counters", {{"commands", 4}}},
+                          {"learners", {{{"name", "q"}, {"figures", {{"running_reward", -3.5}}}}}}}}};
+    Json f2 = {{"time_ms", 2500}, {"ok", false}, {"error", "no answer"}};
+    Json f3 = {{"time_ms", 3000}, {"ok", true}, {"models", Json::array({1, 2})},
+               {"stats", {{"peers_alive", 1}, {"counters", {{"commands", 8}, {"models_received", 2}}},
+                          {"learners", {{{"name", "q"}, {"figures", {{"running_reward", -1.25}}}}}}}}};
+    log << f1.dump() << "\n" << f2.dump() << "\n" << f3.dump() << "\n";
+  }
+  const std::string wpng = dir.File("watch.png");
+  CmdResult w = RunCommand({Bin("rmxctl"), "--json", "plot", "--watch-log", dir.File("watch.jsonl"), "--series",
+                            "counter:models_received,figure:q:running_reward,peers_alive,models", "--out", wpng}, 30);
+  ASSERT_EQ(w.rc, 0) << w.err;
+  EXPECT_EQ(w.json["series"].size(), 4u);
+  std::ifstream dat(dir.File("watch.dat"));
+  std::string all((std::istreambuf_iterator<char>(dat)), std::istreambuf_iterator<char>());
+  // The frame in which the daemon did not answer is left out; a counter not yet counted is 0.
+  EXPECT_NE(all.find("\n0 0 -3.5 0 0\n2 2 -1.25 1 2\n"), std::string::npos) << all;
+  EXPECT_TRUE(std::filesystem::file_size(wpng) > 0);
+  CmdResult badseries = RunCommand({Bin("rmxctl"), "plot", "--watch-log", dir.File("watch.jsonl"), "--series", "figure:q",
+                                    "--out", wpng}, 30);
+  EXPECT_EQ(badseries.rc, 2);
+  CmdResult notlog = RunCommand({Bin("rmxctl"), "plot", "--watch-log", dir.File("curve.dat"), "--series", "models",
+                                 "--out", wpng}, 30);
+  EXPECT_EQ(notlog.rc, 2);
+  EXPECT_NE(notlog.err.find("curve.dat:1: not a JSON document"), std::string::npos) << notlog.err;
 }
 
 }  // namespace
