@@ -193,9 +193,12 @@ ctl robot-b lineage objects
 ctl robot-b --json lineage objects | jq -e '.robots == ["robot-a", "robot-b"]' >/dev/null \
   || fail "lineage of robot-b/objects does not name robot-a and robot-b"
 
-# --- 5 s without any rmxctl call: what three daemons send when nothing happens (heartbeats,
-# participant announcements). Every rmxctl call above joined the domain as a participant of its
-# own, and its discovery is part of the other phases' traffic.
+# --- 10 s without any rmxctl call, in two halves: the first still carries the wake of the last
+# calls, the second is what three daemons send when nothing happens (heartbeats, participant
+# announcements). Every rmxctl call above joined the domain as a participant of its own, and its
+# discovery is part of the other phases' traffic.
+sleep 5
+counters settle-5s
 sleep 5
 counters idle-5s
 
