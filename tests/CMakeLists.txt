@@ -52,3 +52,9 @@ if(TARGET rmxd AND TARGET rmxctl)
   add_test(NAME package.install COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/package/install_test.sh ${CMAKE_BINARY_DIR})
   set_tests_properties(package.install PROPERTIES LABELS package RUN_SERIAL TRUE TIMEOUT 300 SKIP_RETURN_CODE 77)
 endif()
+
+# docker/ without a Docker engine: linters where installed, install layout, runtime libraries, team configs.
+if(TARGET rmxd AND TARGET rmxctl)
+  add_test(NAME docker.check COMMAND bash ${CMAKE_SOURCE_DIR}/docker/check.sh ${CMAKE_BINARY_DIR})
+  set_tests_properties(docker.check PROPERTIES LABELS docker TIMEOUT 200)
+endif()
