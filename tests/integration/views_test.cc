@@ -167,3 +167,16 @@ TEST(Views, PlotWritesAPngAndRefusesBadData) {
 
 }  // namespace
 }  // namespace rmx::test
+
+namespace rmx::test {
+namespace {
+
+TEST(Views, AWatchInWhichNoDaemonAnsweredFails) {
+  // Domain 209 has no daemon: the view says so and keeps trying; bounded, it exits 1.
+  CmdResult r = RunCommand({Bin("rmxctl"), "--domain", "209", "--timeout", "1", "watch", "--count", "2", "--interval", "0.2"}, 20);
+  EXPECT_EQ(r.rc, 1);
+  EXPECT_NE(r.out.find("rmx watch: no answer"), std::string::npos) << r.out;
+}
+
+}  // namespace
+}  // namespace rmx::test

@@ -141,6 +141,7 @@ Verb AddWatch(CLI::App& app, Ctl& ctl) {
     const bool tty = !ctl.json && !o->once && isatty(STDOUT_FILENO);
     Ctl pinned = ctl;
     Json previous;
+    bool answered = false;
     for (int i = 0; count == 0 || i < count; i++) {
       const auto t0 = std::chrono::steady_clock::now();
       Frame f = Fetch(**client, pinned);
@@ -164,11 +165,11 @@ Verb AddWatch(CLI::App& app, Ctl& ctl) {
         if (tty) DrawInPlace(text, i == 0);
         else std::cout << (i ? "\n" : "") << text << std::flush;
       }
-      if (f.ok) previous = f.stats;
+      if (f.ok) previous = f.stats, answered = true;
       if (count != 0 && i + 1 >= count) break;
       std::this_thread::sleep_until(t0 + std::chrono::milliseconds(int64_t(o->interval * 1000)));
     }
-    return 0;
+    return answered ? 0 : 1;  // a bounded watch in which no daemon ever answered failed
   };
   return v;
 }
