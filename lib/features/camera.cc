@@ -1,0 +1,65 @@
+#include "features/camera.h"
+
+#include <algorithm>
+#include <cmath>
+#include <opencv2/imgproc.hpp>
+
+namespace rmx::features {
+
+const std::vector<CameraProfile>& CameraProfiles() {
+  static const std::vector<CameraProfile> kProfiles = {
+      {"good", 1, 1, 1, 0, 0, "the image as it is"},
+      {"degraded", 0.5, 0.5, 0.5, 0, 0, "Potnis 2018's low-quality camera: hue and saturation halved, half resolution"},
+      {"low-res", 1, 1, 0.5, 0, 0, "half resolution"},
+      {"washed-out", 1, 0.5, 1, 0, 0, "saturation halved"},
+      {"blurry", 1, 1, 1, 1.5, 0, "Gaussian blur, sigma 1.5 px"},
+      {"noisy", 1, 1, 1, 0, 12, "additive Gaussian noise, sigma 12"},
+  };
+  return kProfiles;
+}
+
+Result<CameraProfile> FindCameraProfile(const std::string& name) {
+  std::string known;
+  for (const auto& p : CameraProfiles()) {
+    if (p.name == name) return p;
+    known += (known.empty() ? "" : ", ") + p.name;
+  }
+  return Status::NotFound("unknown camera profile '" + name + "' (known: " + known + ")");
+}
+
+Image Degrade(const Image& in, const CameraProfile& p, uint64_t seed) {
+  Image out{in.bgr.clone(), in.mask.clone()};
+  if (p.hue_scale != 1.0 || p.saturation_scale != 1.0) {
+    cv::Mat hsv;
+    cv::cvtColor(out.bgr, hsv, cv::COLOR_BGR2HSV_FULL);
+    for (int y = 0; y < hsv.rows; y++)
+      for (int x = 0; x < hsv.cols; x++) {
+        cv::Vec3b& v = hsv.at<cv::Vec3b>(y, x);
+        v[0] = uint8_t(std::clamp(std::lround(v[0] * p.hue_scale), 0L, 255L));
+        v[1] = uint8_t(std::clamp(std::lround(v[1] * p.saturation_scale), 0L, 255L));
+      }
+    cv::cvtColor(hsv, out.bgr, cv::COLOR_HSV2BGR_FULL);
+  }
+  if (p.resolution_scale < 1.0) {
+    const cv::Size full = out.bgr.size();
+    const cv::Size small(std::max(1, int(std::lround(full.width * p.resolution_scale))),
+                         std::max(1, int(std::lround(full.height * p.resolution_scale))));
+    cv::Mat s, m;
+    cv::resize(out.bgr, s, small, 0, 0, cv::INTER_AREA);
+    cv::resize(s, out.bgr, full, 0, 0, cv::INTER_LINEAR);
+    cv::resize(out.mask, m, small, 0, 0, cv::INTER_NEAREST);
+    cv::resize(m, out.mask, full, 0, 0, cv::INTER_NEAREST);
+  }
+  if (p.blur_sigma > 0) cv::GaussianBlur(out.bgr, out.bgr, cv::Size(0, 0), p.blur_sigma);
+  if (p.noise_sigma > 0) {
+    cv::RNG rng(seed ? seed : 1);
+    cv::Mat noise(out.bgr.size(), CV_32FC3), f;
+    rng.fill(noise, cv::RNG::NORMAL, 0.0, p.noise_sigma);
+    out.bgr.convertTo(f, CV_32FC3);
+    f += noise;
+    f.convertTo(out.bgr, CV_8UC3);  // saturating
+  }
+  return out;
+}
+
+}  // namespace rmx::features

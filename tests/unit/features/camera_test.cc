@@ -1,0 +1,73 @@
+#include "features/camera.h"
+
+#include <gtest/gtest.h>
+
+#include <opencv2/imgproc.hpp>
+
+#include "features/color.h"
+#include "unit/core/test_util.h"
+
+namespace rmx::features {
+namespace {
+
+Image Solid(cv::Scalar bgr, int size = 16) {
+  return {cv::Mat(size, size, CV_8UC3, bgr), cv::Mat(size, size, CV_8UC1, cv::Scalar(255))};
+}
+
+TEST(Camera, GoodIsIdentity) {
+  auto p = FindCameraProfile("good");
+  ASSERT_TRUE(p.ok());
+  Image in = Solid({10, 200, 30});
+  Image out = Degrade(in, *p, 1);
+  EXPECT_EQ(cv::norm(in.bgr, out.bgr, cv::NORM_INF), 0);
+}
+
+TEST(Camera, DegradedHalvesHueAndSaturation) {
+  auto p = FindCameraProfile("degraded");
+  ASSERT_TRUE(p.ok());
+  // Pure blue: H 240°, S 1 -> H 120° (green), S 0.5.
+  auto hsv = MeanHsv(Degrade(Solid({255, 0, 0}), *p, 1));
+  ASSERT_TRUE(hsv.ok());
+  EXPECT_NEAR((*hsv)[0], 120.0, 2.0);
+  EXPECT_NEAR((*hsv)[1], 0.5, 0.01);
+  EXPECT_NEAR((*hsv)[2], 1.0, 0.01);
+}
+
+TEST(Camera, HalfResolutionLosesFineDetail) {
+  auto p = FindCameraProfile("low-res");
+  ASSERT_TRUE(p.ok());
+  // One-pixel checkerboard: at half resolution every 2×2 block averages to grey.
+  Image in = Solid({0, 0, 0});
+  for (int y = 0; y < 16; y++)
+    for (int x = 0; x < 16; x++)
+      if ((x + y) % 2) in.bgr.at<cv::Vec3b>(y, x) = {255, 255, 255};
+  Image out = Degrade(in, *p, 1);
+  EXPECT_EQ(out.bgr.size(), in.bgr.size());
+  double lo, hi;
+  cv::minMaxLoc(out.bgr.reshape(1), &lo, &hi);
+  EXPECT_GE(lo, 120);
+  EXPECT_LE(hi, 135);
+}
+
+TEST(Camera, NoiseIsSeededAndBlurSmooths) {
+  auto noisy = FindCameraProfile("noisy");
+  ASSERT_TRUE(noisy.ok());
+  Image in = Solid({128, 128, 128});
+  Image a = Degrade(in, *noisy, 5), b = Degrade(in, *noisy, 5), c = Degrade(in, *noisy, 6);
+  EXPECT_EQ(cv::norm(a.bgr, b.bgr, cv::NORM_INF), 0);
+  EXPECT_GT(cv::norm(a.bgr, c.bgr, cv::NORM_INF), 0);
+  cv::Scalar mean, sd;
+  cv::meanStdDev(a.bgr.reshape(1), mean, sd);
+  EXPECT_NEAR(sd[0], 12.0, 2.0);
+  auto blurry = FindCameraProfile("blurry");
+  ASSERT_TRUE(blurry.ok());
+  cv::meanStdDev(Degrade(a, *blurry, 1).bgr.reshape(1), mean, sd);
+  EXPECT_LT(sd[0], 6.0);
+}
+
+TEST(Camera, UnknownProfileNamesTheKnownOnes) {
+  EXPECT_TRUE(test::IsError(FindCameraProfile("fisheye"), Code::kNotFound, "degraded"));
+}
+
+}  // namespace
+}  // namespace rmx::features
