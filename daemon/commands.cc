@@ -71,6 +71,7 @@ void Daemon::HandleCommand(const net::CommandMsg& cmd) {
       {"train", &Daemon::CmdTrain, true},     {"publish", &Daemon::CmdPublish, true},
       {"ingest", &Daemon::CmdIngest, true},   {"eval", &Daemon::CmdEval, true},
       {"observe", &Daemon::CmdObserve, true}, {"mappings", &Daemon::CmdMappings, false},
+      {"teach", &Daemon::CmdTeach, true},
   };
   for (const Verb& v : kVerbs) {
     if (cmd.verb != v.name) continue;
@@ -185,7 +186,7 @@ Daemon::Reply Daemon::CmdTrain(const core::Bytes& body) {
   Json trained = Json::array();
   for (const auto& name : host_.Names()) {
     if (!only.empty() && name != only) continue;
-    auto out = host_.Train(name);
+    auto out = host_.Config(name)->teacher.empty() ? host_.Train(name) : TrainChained(name);
     if (!out.ok()) {
       if (!only.empty()) return out.status();
       trained.push_back({{"learner", name}, {"error", out.status().message()}});
@@ -223,6 +224,11 @@ Daemon::Reply Daemon::CmdIngest(const core::Bytes& body) {
   if (!host_.Has(learner)) return Status::NotFound("no learner named '" + learner + "'");
   auto rows = DatasetArg(a);
   if (!rows.ok()) return Status::InvalidArgument(rows.status().message());
+  if (a.value("shared", false)) {  // shared-context observations for chained learning (labeling.cc)
+    RMX_ASSIGN_OR_RETURN(long stored, IngestShared(learner, *rows));
+    return core::ToCbor({{"robot_id", config_.robot_id}, {"learner", learner}, {"stored", stored}, {"shared", true},
+                         {"total", SharedCount(learner)}});
+  }
   RMX_ASSIGN_OR_RETURN(long stored, host_.Ingest(learner, *rows));
   return core::ToCbor({{"robot_id", config_.robot_id}, {"learner", learner}, {"stored", stored},
                        {"total", store_->DatasetSize(learner)}});

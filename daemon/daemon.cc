@@ -224,9 +224,11 @@ void Daemon::OnMembership(net::MembershipMsg&& m) {
   });
 }
 
-// Certainty and Label streams feed learner kinds added by later modules; until then they are counted.
+// The Certainty stream feeds learner kinds added by later modules; until then it is counted.
 void Daemon::OnCertainty(net::CertaintyMsg&&) { stats_.Inc("certainties_received"); }
-void Daemon::OnLabel(net::LabelMsg&&) { stats_.Inc("labels_received"); }
+void Daemon::OnLabel(net::LabelMsg&& m) {
+  control_->Post([this, m = std::move(m)] { IntakeLabel(m); });
+}
 
 void Daemon::OnMapping(net::MappingMsg&& m) {
   control_->Post([this, m = std::move(m)] {

@@ -72,6 +72,13 @@ class Daemon : public net::BusHandler {
   Reply CmdObserve(const core::Bytes& args);
   Reply CmdMappings(const core::Bytes& args);
   void CmdNegotiate(const net::CommandMsg& cmd);  // answers asynchronously
+  // Chained learning (labeling.cc). IntakeLabel runs on the control executor, the rest on the learn
+  // executor.
+  void IntakeLabel(const net::LabelMsg& m);
+  Reply CmdTeach(const core::Bytes& args);
+  Result<long> IngestShared(const std::string& learner, const core::Dataset& rows);
+  long SharedCount(const std::string& learner) const;
+  Result<TrainOutcome> TrainChained(const std::string& learner);
   void OfferLatest(const std::string& peer, const std::string& kind);  // learn executor
 
   core::Config config_;

@@ -57,6 +57,15 @@ class LearnerHost {
   Result<TrainOutcome> Train(const std::string& name);
   // True when the stored dataset grew since the last training (so a restart does not retrain).
   bool HasUntrainedData(const std::string& name) const;
+  // Chained learning: trains on `data` (rows in the learner's raw inputs, by name) without storing a
+  // version; Commit() then stores the snapshot with `provenance` as the next version. Fit leaves the
+  // learner unchanged on failure (kInvalidArgument for a batch it cannot use).
+  Status Fit(const std::string& name, const core::Dataset& data);
+  Result<core::WireModel> Commit(const std::string& name, const core::Provenance& provenance);
+  // The learner's prediction for each row (by name onto its inputs); a row it cannot predict holds
+  // its error. kNotFound for an unknown learner, kFailedPrecondition when it is not trained.
+  Result<std::vector<Result<core::Prediction>>> Predict(const std::string& name, const core::Dataset& rows) const;
+
   // The latest stored own version; kNotFound when never trained.
   Result<core::WireModel> Latest(const std::string& name) const;
 

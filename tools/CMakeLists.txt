@@ -2,7 +2,7 @@ file(GLOB rmxctl_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/rmxctl/*.cc)
 if(rmxctl_srcs)
   add_executable(rmxctl ${rmxctl_srcs})
   target_include_directories(rmxctl PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-  target_link_libraries(rmxctl PRIVATE rmx_net rmx_core CLI11::CLI11)
+  target_link_libraries(rmxctl PRIVATE rmx_net rmx_features rmx_core CLI11::CLI11)
 endif()
 
 # Test utility: publishes valid or deliberately broken models (used by the integration tests).
@@ -17,6 +17,11 @@ target_link_libraries(rmx-sim PRIVATE rmx_sim rmx_core CLI11::CLI11)
 add_library(rmx_progress STATIC common/progress.cc)
 target_include_directories(rmx_progress PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(rmx_progress PRIVATE nlohmann_json::nlohmann_json)
+
+# Labelled image sets (digits from opencv-doc, synthetic colour objects) for the chained-learning tools.
+add_executable(rmx-images rmximages/main.cc)
+target_link_libraries(rmx-images PRIVATE ${OpenCV_LIBS} CLI11::CLI11)
+target_include_directories(rmx-images PRIVATE ${OpenCV_INCLUDE_DIRS})
 
 # Shared by the reproduction and benchmark tools: drive a team of real rmxd processes.
 add_library(rmx_team STATIC common/team.cc)

@@ -21,6 +21,7 @@ N LearnerSchema() {
       {"options", N::Map("Kind-specific options (see the kind's reference).", N::Any("option value")).Default("{}")},
       {"mapping", N::String("How a peer's feature names translate to ours when merging: agreed (the mapping negotiated over rmx/Mapping; none yet = identity) or by_name (equal names correspond, e.g. raw sensor dimensions).").Choices({"agreed", "by_name"}).Default("agreed")},
       {"merge_from", N::Array("Models this learner merges (with merge.policy auto): robot ids, or robot/learner; empty: any peer's model of its kind.", N::String("robot id or robot/learner")).Default("[]")},
+      {"teacher", N::String("Chained learning (Potnis 2018): the robot, or robot/learner, whose rmx/Label labels of shared-context observations this learner trains on (`rmxctl train`); its own labelled instances, if any, are then the hold-out that measures the hop. Empty: it learns from its own labels.").Default("\"\"")},
   });
 }
 
@@ -45,6 +46,11 @@ N BuildSchema() {
       {"log_level", N::String("Log level.").Choices({"trace", "debug", "info", "warn", "error"}).Default("info")},
       {"liveliness_lease_ms", N::Int("Liveliness lease of the Announce writer: a crashed robot is shown not alive within it.", 100, 600000).Default("2000")},
       {"domains", N::Map("Sensor domains: name -> ordered dimension names.", N::Array("dimension names", N::String("dimension"))).Default("{}")},
+      {"image_domains", N::Map("Camera domains: name -> image geometry. Its dimensions are the pixels px0 ... px<width*height*channels-1>, row-major, channels R, G, B (and a mask when channels is 4), 0..255; a name may not also be under `domains`.", N::Object("Image geometry.", {
+          {"width", N::Int("Image width in pixels.", 1, 4096).Required()},
+          {"height", N::Int("Image height in pixels.", 1, 4096).Required()},
+          {"channels", N::Int("1 grey, 3 RGB, 4 RGB + object mask.", 1, 4).Default("3")},
+      })).Default("{}")},
       {"learners", N::Array("Hosted learners.", LearnerSchema()).Default("[]")},
       {"sources", N::Array("Data sources.", SourceSchema()).Default("[]")},
       {"merge", N::Object("What to do with received models.", {
@@ -84,6 +90,14 @@ Status Invalid(const std::string& what) { return Status::InvalidArgument(what); 
 
 }  // namespace
 
+std::vector<std::string> ImageDomainDimensions(int width, int height, int channels) {
+  std::vector<std::string> out;
+  const long n = long(width) * height * channels;
+  out.reserve(size_t(n));
+  for (long i = 0; i < n; i++) out.push_back("px" + std::to_string(i));
+  return out;
+}
+
 const LearnerConfig* Config::FindLearner(const std::string& name) const {
   for (const auto& l : learners)
     if (l.name == name) return &l;
@@ -119,6 +133,13 @@ Result<Config> ParseConfig(const std::string& text) {
         return Invalid("domains." + name + ": dimension names repeat");
       c.domains[name] = std::move(d);
     }
+  if (doc.contains("image_domains"))
+    for (const auto& [name, g] : doc["image_domains"].items()) {
+      const int channels = Get<int>(g, "channels", 3);
+      if (channels == 2) return Invalid("image_domains." + name + ".channels: 1, 3 or 4");
+      if (c.domains.count(name)) return Invalid("image_domains." + name + ": also declared under domains");
+      c.domains[name] = ImageDomainDimensions(g["width"].get<int>(), g["height"].get<int>(), channels);
+    }
   std::set<std::string> names;
   const Json empty = Json::array();
   const Json& learners = doc.contains("learners") ? doc["learners"] : empty;
@@ -137,6 +158,7 @@ Result<Config> ParseConfig(const std::string& text) {
     if (!lc.domain.empty() && !c.domains.count(lc.domain))
       return Invalid(at + ".domain: \"" + lc.domain + "\" is not declared under domains");
     lc.mapping = Get<std::string>(l, "mapping", "agreed");
+    lc.teacher = Get<std::string>(l, "teacher", "");
     if (l.contains("merge_from")) lc.merge_from = l["merge_from"].get<std::vector<std::string>>();
     if (l.contains("options"))
       for (const auto& [k, v] : l["options"].items()) lc.options[k] = ToOptionValue(v);

@@ -22,7 +22,12 @@ struct LearnerConfig {
   std::map<std::string, OptionValue> options;
   std::vector<std::string> merge_from;  // robots whose models it merges; empty = any peer
   std::string mapping = "agreed";       // agreed: the negotiated mapping; by_name: same names correspond
+  std::string teacher;                  // chained learning: robot or robot/learner whose labels it learns from
 };
+
+// The dimension names of an image domain of width × height × channels: "px0" … "px<n-1>" (pixels
+// row-major, channels R, G, B[, mask] per pixel; features/image.h reads them).
+std::vector<std::string> ImageDomainDimensions(int width, int height, int channels);
 
 struct SourceConfig {
   std::string type;       // "sim"

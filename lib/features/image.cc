@@ -3,13 +3,12 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/config.h"
+
 namespace rmx::features {
 
 std::vector<std::string> PixelNames(const ImageGeometry& g) {
-  std::vector<std::string> out;
-  out.reserve(size_t(g.size()));
-  for (long i = 0; i < g.size(); i++) out.push_back("px" + std::to_string(i));
-  return out;
+  return core::ImageDomainDimensions(g.width, g.height, g.channels);
 }
 
 namespace {

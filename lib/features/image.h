@@ -20,7 +20,7 @@ struct ImageGeometry {
   bool has_mask() const { return channels == 4; }
 };
 
-// Dimension names of an image domain: "px0" … "px<size-1>".
+// Dimension names of an image domain: "px0" … "px<size-1>" (core::ImageDomainDimensions).
 std::vector<std::string> PixelNames(const ImageGeometry& g);
 
 // An image as the learners see it: 8-bit BGR (OpenCV's order) and an 8-bit mask (all 255 when the

@@ -1,5 +1,6 @@
 #include "learn/registry.h"
 
+#include "learn/image_classifier_learner.h"
 #include "learn/object_svm_learner.h"
 #include "learn/property_learner.h"
 #include "learn/q_reuse_learner.h"
@@ -60,6 +61,8 @@ void RegisterBuiltinKinds(Registry& registry) {
   s = registry.Add(TraversabilityLearnerKind());
   assert(s.ok());
   s = registry.Add(ReplayLearnerKind());
+  assert(s.ok());
+  s = registry.Add(ImageClassifierLearnerKind());
   assert(s.ok());
   (void)s;
 }

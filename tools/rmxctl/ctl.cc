@@ -5,6 +5,7 @@
 #include <iostream>
 
 #include "core/csv_dataset.h"
+#include "features/image_folder.h"
 #include "net/client.h"
 
 namespace rmx::ctl {
@@ -40,6 +41,17 @@ Result<Json> Call(net::Client& client, const Ctl& ctl, const std::string& verb, 
   }
   *exit_code = 0;
   return body;
+}
+
+Result<std::vector<Json>> CallEach(const Ctl& ctl, const std::string& verb, const std::vector<Json>& args, int* exit_code) {
+  *exit_code = 1;
+  RMX_ASSIGN_OR_RETURN(auto client, OpenClient(ctl));
+  std::vector<Json> out;
+  for (const Json& a : args) {
+    RMX_ASSIGN_OR_RETURN(Json body, Call(*client, ctl, verb, a, exit_code));
+    out.push_back(std::move(body));
+  }
+  return out;
 }
 
 void PrintJson(const Json& doc) { std::cout << doc.dump(2) << "\n"; }
@@ -93,6 +105,31 @@ Result<Json> CsvArgs(const std::string& path, Json* skipped) {
   Json args = {{"features", csv->data.features}, {"x", core::BinaryMatrix(csv->data.x)}, {"labels", csv->data.labels}};
   if (!csv->data.context_ids.empty()) args["context_ids"] = csv->data.context_ids;
   return args;
+}
+
+Result<std::vector<Json>> ImageArgs(const std::string& dir, int width, int height, long batch, Json* skipped) {
+  auto folder = features::LoadImageFolder(dir, width, height);
+  if (!folder.ok()) return Status::InvalidArgument(folder.status().message());
+  *skipped = Json::array();
+  for (const auto& s : folder->skipped) {
+    std::fprintf(stderr, "%s: skipped: %s\n", s.path.c_str(), s.reason.c_str());
+    skipped->push_back({{"file", s.path}, {"reason", s.reason}});
+  }
+  if (folder->images.empty()) return Status::InvalidArgument(dir + ": no usable image");
+  const core::Dataset all = folder->ToDataset();
+  std::vector<Json> out;
+  for (long begin = 0; begin < all.size(); begin += batch) {
+    const core::Dataset d = all.Slice(begin, std::min(all.size(), begin + batch));
+    out.push_back({{"features", d.features}, {"x", core::BinaryMatrix(d.x)}, {"labels", d.labels},
+                   {"context_ids", d.context_ids}});
+  }
+  return out;
+}
+
+bool ParseSize(const std::string& text, int* width, int* height) {
+  *width = *height = 0;
+  if (text.empty()) return true;
+  return std::sscanf(text.c_str(), "%dx%d", width, height) == 2 && *width > 0 && *height > 0;
 }
 
 }  // namespace rmx::ctl

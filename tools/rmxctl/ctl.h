@@ -38,6 +38,9 @@ Result<Json> Call(const Ctl& ctl, const std::string& verb, const Json& args, int
 // The same over an open client, for verbs that make many calls (watch, lineage).
 Result<std::unique_ptr<net::Client>> OpenClient(const Ctl& ctl);
 Result<Json> Call(net::Client& client, const Ctl& ctl, const std::string& verb, const Json& args, int* exit_code);
+// Calls `verb` once per element of `args`, in order, over one DDS participant; stops at the first
+// failure (reported as by Call). Returns the reply bodies.
+Result<std::vector<Json>> CallEach(const Ctl& ctl, const std::string& verb, const std::vector<Json>& args, int* exit_code);
 
 // Prints `doc` as one JSON document on stdout.
 void PrintJson(const Json& doc);
@@ -62,10 +65,17 @@ Verb AddMappings(CLI::App& app, Ctl& ctl);
 Verb AddWatch(CLI::App& app, Ctl& ctl);
 Verb AddLineage(CLI::App& app, Ctl& ctl);
 Verb AddPlot(CLI::App& app, Ctl& ctl);
+Verb AddTeach(CLI::App& app, Ctl& ctl);
 
 // CSV rows as the daemon's dataset argument: {"features", "x", "labels", "context_ids"}.
 // Prints each malformed row ("FILE:LINE: reason") to stderr; returns the arguments, or the
 // exit code 2 with a message when the file cannot be used at all.
 Result<Json> CsvArgs(const std::string& path, Json* skipped);
+// A folder of images (features/image_folder.h: labels.csv or one folder per label, optional masks)
+// as dataset arguments of at most `batch` rows each. Prints each skipped file ("PATH: skipped:
+// reason") to stderr and lists it in `skipped`. kInvalidArgument when the folder cannot be used.
+Result<std::vector<Json>> ImageArgs(const std::string& dir, int width, int height, long batch, Json* skipped);
+// "" or "WxH" -> width, height (0, 0 for ""); false for anything else.
+bool ParseSize(const std::string& text, int* width, int* height);
 
 }  // namespace rmx::ctl

@@ -1,4 +1,6 @@
-// rmxctl eval LEARNER FILE: accuracy and per-class precision / recall on a labelled CSV.
+// rmxctl eval LEARNER PATH: accuracy and per-class precision / recall on a labelled CSV or image folder.
+#include <filesystem>
+
 #include "ctl.h"
 
 namespace rmx::ctl {
@@ -7,12 +9,24 @@ Verb AddEval(CLI::App& app, Ctl& ctl) {
   Verb v;
   auto learner = std::make_shared<std::string>();
   auto file = std::make_shared<std::string>();
-  v.sub = app.add_subcommand("eval", "evaluate a learner on a labelled CSV (same format as ingest)");
+  auto size = std::make_shared<std::string>();
+  v.sub = app.add_subcommand("eval", "evaluate a learner on a labelled CSV or image folder (same formats as ingest)");
   v.sub->add_option("LEARNER", *learner, "learner name")->required();
-  v.sub->add_option("FILE", *file, "CSV file")->required();
-  v.run = [&ctl, learner, file] {
+  v.sub->add_option("PATH", *file, "CSV file or image folder")->required();
+  v.sub->add_option("--size", *size, "images: the expected WxH (default: the first readable image's)");
+  v.run = [&ctl, learner, file, size] {
     Json skipped;
-    auto args = CsvArgs(*file, &skipped);
+    Result<Json> args = Status::InvalidArgument("");
+    std::error_code ec;
+    if (std::filesystem::is_directory(*file, ec)) {
+      int w, h;
+      if (!ParseSize(*size, &w, &h)) return std::fprintf(stderr, "rmxctl: --size wants WxH, e.g. 32x32\n"), 2;
+      auto batches = ImageArgs(*file, w, h, 1L << 30, &skipped);  // one batch: the report covers every image
+      if (!batches.ok()) return std::fprintf(stderr, "rmxctl: %s\n", batches.status().message().c_str()), 2;
+      args = batches->front();
+    } else {
+      args = CsvArgs(*file, &skipped);
+    }
     if (!args.ok()) return std::fprintf(stderr, "rmxctl: %s\n", args.status().message().c_str()), 2;
     (*args)["learner"] = *learner;
     int rc;

@@ -1,4 +1,7 @@
-// rmxctl ingest LEARNER FILE: add labelled rows from a CSV to a learner's stored dataset.
+// rmxctl ingest LEARNER PATH: add labelled rows from a CSV, or images from a folder, to a learner's
+// stored dataset (--shared: as unlabelled shared-context observations for chained learning).
+#include <filesystem>
+
 #include "ctl.h"
 
 namespace rmx::ctl {
@@ -6,23 +9,49 @@ namespace rmx::ctl {
 Verb AddIngest(CLI::App& app, Ctl& ctl) {
   Verb v;
   auto learner = std::make_shared<std::string>();
-  auto file = std::make_shared<std::string>();
-  v.sub = app.add_subcommand("ingest", "store labelled instances from a CSV (header: input names, then label)");
+  auto path = std::make_shared<std::string>();
+  auto size = std::make_shared<std::string>();
+  auto shared = std::make_shared<bool>(false);
+  v.sub = app.add_subcommand(
+      "ingest",
+      "store labelled instances from a CSV (header: input names, then label) or images from a folder (labels.csv with "
+      "file,label[,context_id][,mask], or one folder per label with optional X_mask.png masks)");
   v.sub->add_option("LEARNER", *learner, "learner name")->required();
-  v.sub->add_option("FILE", *file, "CSV file")->required();
-  v.run = [&ctl, learner, file] {
+  v.sub->add_option("PATH", *path, "CSV file or image folder")->required();
+  v.sub->add_option("--size", *size, "images: the expected WxH (default: the first readable image's)");
+  v.sub->add_flag("--shared", *shared,
+                  "store as shared-context observations (labels dropped; each row's context id is what a teacher labels)");
+  v.run = [&ctl, learner, path, size, shared] {
     Json skipped;
-    auto args = CsvArgs(*file, &skipped);
-    if (!args.ok()) return std::fprintf(stderr, "rmxctl: %s\n", args.status().message().c_str()), 2;
-    (*args)["learner"] = *learner;
+    std::vector<Json> batches;
+    std::error_code ec;
+    if (std::filesystem::is_directory(*path, ec)) {
+      int w, h;
+      if (!ParseSize(*size, &w, &h)) return std::fprintf(stderr, "rmxctl: --size wants WxH, e.g. 32x32\n"), 2;
+      auto args = ImageArgs(*path, w, h, 200, &skipped);
+      if (!args.ok()) return std::fprintf(stderr, "rmxctl: %s\n", args.status().message().c_str()), 2;
+      batches = std::move(args).value();
+    } else {
+      auto args = CsvArgs(*path, &skipped);
+      if (!args.ok()) return std::fprintf(stderr, "rmxctl: %s\n", args.status().message().c_str()), 2;
+      batches.push_back(std::move(args).value());
+    }
+    for (Json& b : batches) {
+      b["learner"] = *learner;
+      if (*shared) b["shared"] = true;
+    }
     int rc;
-    auto r = Call(ctl, "ingest", *args, &rc);
-    if (!r.ok()) return rc;
-    (*r)["skipped"] = skipped;
-    if (ctl.json) return PrintJson(*r), 0;
-    std::cout << "stored " << (*r)["stored"] << " instance(s) for " << *learner << " on "
-              << (*r)["robot_id"].get<std::string>() << " (" << (*r)["total"] << " in all); skipped " << skipped.size()
-              << " malformed row(s)\n";
+    auto replies = CallEach(ctl, "ingest", batches, &rc);
+    if (!replies.ok()) return rc;
+    long stored = 0;
+    for (const auto& r : *replies) stored += r["stored"].get<long>();
+    Json r = replies->back();
+    r["stored"] = stored;
+    r["skipped"] = skipped;
+    if (ctl.json) return PrintJson(r), 0;
+    std::cout << "stored " << stored << (*shared ? " shared-context observation(s)" : " instance(s)") << " for " << *learner
+              << " on " << r["robot_id"].get<std::string>() << " (" << r["total"] << " in all); skipped "
+              << skipped.size() << (std::filesystem::is_directory(*path, ec) ? " file(s)" : " malformed row(s)") << "\n";
     return 0;
   };
   return v;

@@ -310,3 +310,37 @@ TEST(ConfigDemo, EveryDemoConfigParses) {
 
 }  // namespace
 }  // namespace rmx::core
+
+namespace rmx::core {
+namespace {
+
+TEST(Config, ImageDomainsExpandToPixelsAndLearnersNameTheirTeacher) {
+  auto c = ParseConfig(R"({"robot_id": "r",
+    "image_domains": {"camera": {"width": 4, "height": 3, "channels": 4}},
+    "learners": [{"name": "objects", "kind": "image-classifier", "domain": "camera", "teacher": "robot-a/objects"}]})");
+  ASSERT_TRUE(c.ok()) << c.status().ToString();
+  ASSERT_EQ(c->domains.at("camera").size(), 48u);
+  EXPECT_EQ(c->domains.at("camera").front(), "px0");
+  EXPECT_EQ(c->domains.at("camera").back(), "px47");
+  EXPECT_EQ(c->learners[0].teacher, "robot-a/objects");
+  EXPECT_EQ(ImageDomainDimensions(2, 2, 3).size(), 12u);
+  // Defaults: 3 channels, no teacher.
+  auto d = ParseConfig(R"({"robot_id": "r", "image_domains": {"cam": {"width": 2, "height": 2}},
+    "learners": [{"name": "o", "kind": "image-classifier", "domain": "cam"}]})");
+  ASSERT_TRUE(d.ok()) << d.status().ToString();
+  EXPECT_EQ(d->domains.at("cam").size(), 12u);
+  EXPECT_EQ(d->learners[0].teacher, "");
+}
+
+TEST(Config, BadImageDomainsNameTheField) {
+  EXPECT_TRUE(IsError(ParseConfig(R"({"robot_id": "r", "image_domains": {"cam": {"width": 2}}})"), Code::kInvalidArgument,
+                      "image_domains.cam"));
+  EXPECT_TRUE(IsError(ParseConfig(R"({"robot_id": "r", "image_domains": {"cam": {"width": 2, "height": 2, "channels": 2}}})"),
+                      Code::kInvalidArgument, "image_domains.cam.channels"));
+  EXPECT_TRUE(IsError(ParseConfig(R"({"robot_id": "r", "domains": {"cam": ["a"]},
+                                      "image_domains": {"cam": {"width": 2, "height": 2}}})"),
+                      Code::kInvalidArgument, "also declared under domains"));
+}
+
+}  // namespace
+}  // namespace rmx::core

@@ -1,0 +1,95 @@
+// Learner kind "image-classifier" (Potnis 2018): classifies images of a fixed geometry (the pixels
+// of an image domain, features/image.h) by a chosen feature extractor — masked mean colour (RGB or
+// HSV), Gabor texture, or SIFT + a bag of visual words (k-means vocabulary, k = 500 by default) — and
+// one linear SVM per class (one-vs-rest, cv::ml::SVM trains them). The learner senses through its
+// robot's camera: every image is first degraded by the camera profile its options name (features/
+// camera.h), so two robots given the same scene see it as their cameras would.
+//
+// The model holds the extractor settings, the vocabulary, the feature standardisation and the
+// linear classifiers (weights and bias per class): a peer with another camera can apply it to its own
+// images directly (non-co-located transfer, option merge = adopt). Chained learning (labels from a
+// teacher robot) needs nothing from the learner: the daemon trains it on its own images with the
+// teacher's labels and sets the provenance.
+//
+// Not thread-safe (see Learner).
+#pragma once
+
+#include <memory>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "learn/learner.h"
+
+namespace rmx::learn {
+
+struct KindInfo;
+struct ImageClassifierState;  // image_classifier_learner.cc
+
+inline constexpr std::string_view kImageClassifierKind = "image-classifier";
+inline constexpr uint32_t kImageClassifierSchema = 1;
+
+// Options: "width", "height", "channels" (3 RGB, 4 RGB + mask, 1 grey; the inputs must be the
+// domain's width·height·channels pixels), "features" (mean-rgb, mean-hsv, gabor, sift-bow, or two of
+// them joined by +), "camera" (a features::CameraProfiles() name, default good), "vocabulary_size"
+// (500), "vocabulary_samples" (20000 descriptors at most go into k-means), "sift_step" (8),
+// "sift_size" (16), "sift_min_side" (64: small images are upscaled first), "c" (1: SVM cost),
+// "merge" (off | adopt: a peer's model replaces ours, applied to our camera's images).
+KindInfo ImageClassifierLearnerKind();
+
+struct ImageClassifierOptions {
+  int width = 32, height = 32, channels = 3;
+  std::string features = "mean-rgb";
+  std::string camera = "good";
+  int vocabulary_size = 500;
+  int vocabulary_samples = 20000;
+  int sift_step = 8;
+  double sift_size = 16;
+  int sift_min_side = 64;
+  double c = 1.0;
+  bool adopt = false;
+};
+
+// Prediction: f_c(x) = w_c · z(x) + b_c, z = standardised features; label = argmax f_c; certainty =
+// tanh((f_best − f_second) / 2); scores = every f_c in class order.
+class ImageClassifierLearner : public Learner {
+ public:
+  ImageClassifierLearner(LearnerContext ctx, ImageClassifierOptions options);
+  ~ImageClassifierLearner() override;
+
+  std::string_view Kind() const override { return kImageClassifierKind; }
+  std::vector<std::string> FeatureSpace() const override { return ctx_.inputs; }
+  bool Trained() const override;
+
+  // Unlabelled rows and images the extractor cannot describe (an empty mask after the camera's
+  // degradation, no SIFT keypoint in the mask) are skipped and counted ("skipped_rows").
+  // kInvalidArgument when the batch's features are not the inputs, or fewer than one usable
+  // labelled image remains, or the vocabulary would have more words than descriptors; kInternal when
+  // OpenCV fails. The learner is unchanged on failure.
+  Status Train(const core::Dataset& batch) override;
+  // kFailedPrecondition before training; kInvalidArgument for a wrong-sized image or one the
+  // extractor cannot describe.
+  Result<core::Prediction> Predict(const core::Observation& x) const override;
+  // kFailedPrecondition without inputs.
+  Result<core::Model> Snapshot() const override;
+  // kUnsupported for another kind or a newer schema; kCorrupt when the payload does not decode or is
+  // inconsistent; kInvalidArgument when its image geometry differs from this learner's.
+  Status Restore(const core::Model& model) override;
+  // With merge = adopt: the peer's classifier replaces ours (same geometry required:
+  // kInvalidArgument), provenance = the peer model, depth + 1, notes transfer = direct and the
+  // cameras. changed = false for a peer model with no class. kUnsupported with merge = off.
+  Result<MergeReport> Merge(const core::Model& peer, const core::Mapping& mapping) override;
+  LearnerStats Stats() const override;
+
+  const std::vector<std::string>& Classes() const;
+
+ private:
+  LearnerContext ctx_;
+  ImageClassifierOptions options_;
+  std::unique_ptr<ImageClassifierState> state_;  // never null
+  core::Provenance provenance_;
+  long train_calls_ = 0;
+  long skipped_rows_ = 0;
+};
+
+}  // namespace rmx::learn

@@ -1,0 +1,178 @@
+#include "learn/image_classifier_learner.h"
+
+#include <gtest/gtest.h>
+
+#include <opencv2/imgproc.hpp>
+#include <random>
+
+#include "core/cbor.h"
+#include "features/image.h"
+#include "learn/registry.h"
+#include "unit/core/test_util.h"
+
+namespace rmx::learn {
+namespace {
+
+constexpr int kSide = 16;
+const features::ImageGeometry kGeom{kSide, kSide, 4};
+
+// A disc of colour `bgr` (brightness jittered) on a random grey background, mask = the disc.
+Eigen::VectorXd Disc(cv::Scalar bgr, std::mt19937& rng) {
+  std::uniform_int_distribution<int> grey(60, 200), r(4, 7);
+  std::uniform_real_distribution<double> light(0.85, 1.0);
+  features::Image img{cv::Mat(kSide, kSide, CV_8UC3, cv::Scalar::all(grey(rng))), cv::Mat(kSide, kSide, CV_8UC1, cv::Scalar(0))};
+  const int radius = r(rng);
+  const double l = light(rng);
+  cv::circle(img.bgr, {kSide / 2, kSide / 2}, radius, bgr * l, cv::FILLED);
+  cv::circle(img.mask, {kSide / 2, kSide / 2}, radius, cv::Scalar(255), cv::FILLED);
+  return features::ImageToRow(img, kGeom);
+}
+
+// Stripes of `period` along x or y, or a checkerboard: texture classes for the bag of words.
+Eigen::VectorXd Texture(int kind, std::mt19937& rng) {
+  std::uniform_int_distribution<int> phase(0, 5);
+  const int p = phase(rng);
+  features::Image img{cv::Mat(kSide, kSide, CV_8UC3), cv::Mat(kSide, kSide, CV_8UC1, cv::Scalar(255))};
+  for (int y = 0; y < kSide; y++)
+    for (int x = 0; x < kSide; x++) {
+      bool on = kind == 0 ? ((x + p) / 3) % 2 : kind == 1 ? ((y + p) / 3) % 2 : (((x + p) / 3 + (y + p) / 3) % 2);
+      img.bgr.at<cv::Vec3b>(y, x) = on ? cv::Vec3b(230, 230, 230) : cv::Vec3b(20, 20, 20);
+    }
+  return features::ImageToRow(img, kGeom);
+}
+
+const std::vector<std::pair<std::string, cv::Scalar>> kColours = {
+    {"red", {0, 0, 255}}, {"yellow", {0, 255, 255}}, {"green", {0, 255, 0}}, {"blue", {255, 0, 0}}};
+
+core::Dataset Colours(int per_class, uint32_t seed) {
+  std::mt19937 rng(seed);
+  core::Dataset d;
+  d.features = features::PixelNames(kGeom);
+  d.x.resize(long(kColours.size()) * per_class, kGeom.size());
+  long i = 0;
+  for (const auto& [name, bgr] : kColours)
+    for (int k = 0; k < per_class; k++, i++) {
+      d.x.row(i) = Disc(bgr, rng).transpose();
+      d.labels.push_back(name);
+    }
+  return d;
+}
+
+std::unique_ptr<Learner> Make(std::map<std::string, core::OptionValue> opts) {
+  Registry reg;
+  RegisterBuiltinKinds(reg);
+  opts.emplace("width", int64_t{kSide});
+  opts.emplace("height", int64_t{kSide});
+  opts.emplace("channels", int64_t{4});
+  LearnerContext ctx{"r", "img", "camera", features::PixelNames(kGeom), 3};
+  auto l = reg.Create("image-classifier", ctx, opts);
+  EXPECT_TRUE(l.ok()) << l.status().ToString();
+  return std::move(l).value();
+}
+
+double Accuracy(const Learner& l, const core::Dataset& d) {
+  long ok = 0;
+  for (long i = 0; i < d.size(); i++) {
+    auto p = l.Predict({"", d.features, d.x.row(i).transpose()});
+    ok += p.ok() && p->label == d.labels[size_t(i)];
+  }
+  return double(ok) / double(d.size());
+}
+
+TEST(ImageClassifier, MeanColourSeparatesColours) {
+  for (const char* f : {"mean-rgb", "mean-hsv"}) {
+    auto l = Make({{"features", std::string(f)}});
+    ASSERT_TRUE(l->Train(Colours(10, 1)).ok());
+    EXPECT_DOUBLE_EQ(Accuracy(*l, Colours(10, 2)), 1.0) << f;
+    auto p = l->Predict({"", {}, Colours(1, 9).x.row(3).transpose()});  // the blue one
+    ASSERT_TRUE(p.ok());
+    EXPECT_EQ(p->label, "blue");
+    EXPECT_GT(p->certainty, 0.0);
+    EXPECT_EQ(p->scores.size(), 4u);
+  }
+}
+
+TEST(ImageClassifier, SiftBagOfWordsSeparatesTextures) {
+  core::Dataset train, test;
+  std::mt19937 rng(4);
+  for (core::Dataset* d : {&train, &test}) {
+    d->features = features::PixelNames(kGeom);
+    d->x.resize(30, kGeom.size());
+    for (int i = 0; i < 30; i++) {
+      d->x.row(i) = Texture(i % 3, rng).transpose();
+      d->labels.push_back(i % 3 == 0 ? "vertical" : i % 3 == 1 ? "horizontal" : "checker");
+    }
+  }
+  auto l = Make({{"features", std::string("sift-bow")}, {"vocabulary_size", int64_t{12}}});
+  Status s = l->Train(train);
+  ASSERT_TRUE(s.ok()) << s.ToString();
+  EXPECT_GE(Accuracy(*l, test), 0.9);
+  EXPECT_EQ(l->Stats().figures[2].second, 12);  // vocabulary_words
+  // The vocabulary travels in the model: a restored learner predicts the same.
+  auto m = l->Snapshot();
+  ASSERT_TRUE(m.ok());
+  auto back = Make({{"features", std::string("sift-bow")}});
+  ASSERT_TRUE(back->Restore(*m).ok());
+  for (long i = 0; i < test.size(); i++) {
+    auto a = l->Predict({"", {}, test.x.row(i).transpose()});
+    auto b = back->Predict({"", {}, test.x.row(i).transpose()});
+    ASSERT_TRUE(a.ok() && b.ok());
+    EXPECT_EQ(a->label, b->label);
+    EXPECT_DOUBLE_EQ(a->value, b->value);
+  }
+}
+
+TEST(ImageClassifier, DegradedCameraSeesBlueAsGreen) {
+  // Trained on a good camera; adopted by a robot whose camera halves hue: blue (240°) is sensed at
+  // 120°, green's hue. The known answer of the thesis's non-co-located failure.
+  auto good = Make({{"features", std::string("mean-hsv")}});
+  ASSERT_TRUE(good->Train(Colours(10, 1)).ok());
+  auto m = good->Snapshot();
+  ASSERT_TRUE(m.ok());
+  m->owner = "teacher";
+  m->learner = "img";
+  m->version = 4;
+  auto bad = Make({{"features", std::string("mean-hsv")}, {"camera", std::string("degraded")}, {"merge", std::string("adopt")}});
+  auto r = bad->Merge(*m, core::Mapping::Identity());
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  EXPECT_TRUE(r->changed);
+  EXPECT_EQ(r->provenance.chain_depth, 1u);
+  EXPECT_EQ(r->provenance.notes.at("transfer"), "direct");
+  EXPECT_EQ(r->provenance.notes.at("applied_on_camera"), "degraded");
+  ASSERT_EQ(r->provenance.sources.size(), 1u);
+  EXPECT_EQ(r->provenance.sources[0].owner, "teacher");
+  auto p = bad->Predict({"", {}, Colours(1, 9).x.row(3).transpose()});
+  ASSERT_TRUE(p.ok());
+  EXPECT_EQ(p->label, "green");
+  EXPECT_LT(Accuracy(*bad, Colours(10, 2)), 0.8);
+}
+
+TEST(ImageClassifier, RefusesBadModelsAndInputs) {
+  auto l = Make({});
+  EXPECT_TRUE(test::IsError(l->Predict({"", {}, Eigen::VectorXd::Zero(kGeom.size())}), Code::kFailedPrecondition));
+  ASSERT_TRUE(l->Train(Colours(3, 1)).ok());
+  EXPECT_TRUE(test::IsError(l->Predict({"", {}, Eigen::VectorXd::Zero(5)}), Code::kInvalidArgument, "needs"));
+  auto m = l->Snapshot();
+  ASSERT_TRUE(m.ok());
+  // merge off: not a merging kind.
+  EXPECT_TRUE(test::IsError(l->Merge(*m, core::Mapping::Identity()), Code::kUnsupported));
+  core::Model bad = *m;
+  bad.payload.resize(bad.payload.size() / 2);
+  auto fresh = Make({});
+  EXPECT_TRUE(test::IsError(fresh->Restore(bad), Code::kCorrupt));
+  EXPECT_FALSE(fresh->Trained());
+  bad = *m;
+  bad.schema = 99;
+  EXPECT_TRUE(test::IsError(fresh->Restore(bad), Code::kUnsupported));
+  // A batch of unlabelled or empty-mask images has nothing to learn from.
+  core::Dataset d = Colours(2, 1);
+  for (auto& s : d.labels) s.clear();
+  EXPECT_TRUE(test::IsError(fresh->Train(d), Code::kInvalidArgument, "no usable labelled image"));
+  // The registry validates a model with a scratch learner.
+  Registry reg;
+  RegisterBuiltinKinds(reg);
+  EXPECT_TRUE(reg.Validate(*m).ok());
+}
+
+}  // namespace
+}  // namespace rmx::learn

@@ -1,0 +1,145 @@
+// One chain over DDS: five rmxd processes (robot-a taught, b -> c -> d chained, n non-co-located).
+#include <chrono>
+#include <cstdio>
+#include <thread>
+
+#include "common/team.h"
+#include "repro.h"
+
+namespace rmx::repro {
+namespace {
+
+using std::chrono::milliseconds;
+
+const char* const kChain[] = {"robot-a", "robot-b", "robot-c", "robot-d"};
+
+Json Config(const DataSet& d, const std::string& id, const std::string& camera, const std::string& teacher, bool adopt) {
+  Json opts = {{"width", d.width}, {"height", d.height}, {"channels", d.channels}, {"features", d.features}, {"camera", camera}};
+  if (adopt) opts["merge"] = "adopt";
+  Json learner = {{"name", "objects"}, {"kind", "image-classifier"}, {"domain", "camera"}, {"options", opts}};
+  if (!teacher.empty()) learner["teacher"] = teacher;
+  if (adopt) learner["merge_from"] = {"robot-a/objects"};
+  return {{"robot_id", id},
+          {"log_level", "warn"},
+          {"image_domains", {{"camera", {{"width", d.width}, {"height", d.height}, {"channels", d.channels}}}}},
+          {"learners", {learner}}};
+}
+
+// The daemon's dataset argument, in batches small enough for one command each.
+Status Send(tools::Team& team, const std::string& robot, const core::Dataset& rows, bool shared) {
+  for (long b = 0; b < rows.size(); b += 200) {
+    Json a = tools::DatasetArgs(rows.Slice(b, std::min(rows.size(), b + 200)));
+    a["learner"] = "objects";
+    if (shared) a["shared"] = true;
+    RMX_RETURN_IF_ERROR(team.Call(robot, "ingest", a).status());
+  }
+  return Status::Ok();
+}
+
+long Counter(tools::Team& team, const std::string& robot, const std::string& name) {
+  auto s = team.Call(robot, "stats", Json::object(), milliseconds(5000));
+  if (!s.ok()) return -1;
+  return (*s)["counters"].value(name, 0L);
+}
+
+void Score(const Json& ev, Hop* h) {
+  h->accuracy = ev["accuracy"].get<double>();
+  double p = 0, r = 0, f = 0;
+  long n = 0;
+  h->classes.clear();
+  for (const auto& c : ev["classes"]) {
+    h->classes.push_back(c["label"].get<std::string>());
+    if (c["support"].get<long>() == 0) continue;
+    p += c["precision"].get<double>(), r += c["recall"].get<double>(), f += c["f1"].get<double>(), n++;
+  }
+  h->precision = n ? p / n : 0, h->recall = n ? r / n : 0, h->f1 = n ? f / n : 0;
+  const Json& m = ev["confusion"]["matrix"];
+  h->confusion.resize(long(m.size()), long(m.size()));
+  for (size_t i = 0; i < m.size(); i++)
+    for (size_t j = 0; j < m[i].size(); j++) h->confusion(long(i), long(j)) = m[i][j].get<int>();
+}
+
+Status Evaluate(tools::Team& team, const DataSet& d, Hop* h) {
+  RMX_ASSIGN_OR_RETURN(Json ev, team.Eval(h->robot, "objects", d.test));
+  Score(ev, h);
+  RMX_ASSIGN_OR_RETURN(Json show, team.Call(h->robot, "show", {{"model", "objects"}}));
+  const Json& notes = show["provenance"]["notes"];
+  h->depth = show["provenance"]["depth"].get<int>();
+  if (notes.contains("holdout_accuracy")) h->holdout_accuracy = std::stod(notes["holdout_accuracy"].get<std::string>());
+  if (notes.contains("labels_used")) h->labels_used = std::stol(notes["labels_used"].get<std::string>());
+  return Status::Ok();
+}
+
+Status Run(const Settings& s, const DataSet& d, const Arrangement& a, int domain, RunResult* out) {
+  RMX_ASSIGN_OR_RETURN(auto team, tools::Team::Create(domain, s.workdir + "/" + d.name + "-" + std::to_string(domain)));
+  for (int i = 0; i < 4; i++) {
+    const std::string camera = i == 0 ? a.teacher_camera : a.student_camera;
+    RMX_RETURN_IF_ERROR(team->Start(Config(d, kChain[i], camera, i == 0 ? "" : kChain[i - 1], false)));
+  }
+  RMX_RETURN_IF_ERROR(team->Start(Config(d, "robot-n", a.student_camera, "", true)));
+  RMX_RETURN_IF_ERROR(team->WaitUntil([&] {
+    auto p = team->Call("robot-d", "peers", Json::object(), milliseconds(3000));
+    auto q = team->Call("robot-n", "peers", Json::object(), milliseconds(3000));
+    if (!p.ok() || !q.ok()) return false;
+    long alive = 0;
+    for (const auto& x : (*p)["peers"]) alive += x["alive"].get<bool>();
+    for (const auto& x : (*q)["peers"]) alive += x["alive"].get<bool>();
+    return alive >= 8;
+  }, milliseconds(30000), "the five robots to see each other"));
+
+  // robot-a is taught by people; its model goes out on rmx/Model (robot-n adopts it).
+  RMX_RETURN_IF_ERROR(Send(*team, "robot-a", d.train, false));
+  auto t0 = std::chrono::steady_clock::now();
+  RMX_RETURN_IF_ERROR(team->Call("robot-a", "train", {{"learner", "objects"}}, milliseconds(600000)).status());
+  Hop h0;
+  h0.robot = "robot-a", h0.camera = a.teacher_camera;
+  h0.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  out->chain.push_back(h0);
+  // Every robot of the chain sees the shared scenes through its own camera; students also hold a
+  // small labelled hold-out of their own, which their provenance reports.
+  for (int i = 0; i < 4; i++) {
+    RMX_RETURN_IF_ERROR(Send(*team, kChain[i], d.shared, true));
+    if (i > 0) RMX_RETURN_IF_ERROR(Send(*team, kChain[i], d.holdout, false));
+  }
+  const long scenes = d.shared.size();
+  for (int i = 1; i < 4; i++) {
+    const std::string teacher = kChain[i - 1], student = kChain[i];
+    // How right the teacher's labels are: its accuracy on the shared scenes, through its camera.
+    RMX_ASSIGN_OR_RETURN(Json lab, team->Eval(teacher, "objects", d.shared));
+    bool got = false;
+    for (int attempt = 1; attempt <= 5 && !got; attempt++) {
+      RMX_RETURN_IF_ERROR(team->Call(teacher, "teach", {{"learner", "objects"}}, milliseconds(120000)).status());
+      got = team->WaitUntil([&] { return Counter(*team, student, "labels_received") >= scenes * attempt; },
+                            milliseconds(20000), "labels").ok();
+    }
+    if (!got) return Status::Timeout(student + " did not receive the labels of " + teacher);
+    t0 = std::chrono::steady_clock::now();
+    RMX_RETURN_IF_ERROR(team->Call(student, "train", {{"learner", "objects"}}, milliseconds(600000)).status());
+    Hop h;
+    h.robot = student, h.camera = a.student_camera;
+    h.label_accuracy = lab["accuracy"].get<double>();
+    h.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    out->chain.push_back(h);
+    std::printf("  %s %s: %s trained on %s's labels (label accuracy %.3f)\n", d.name.c_str(), a.name.c_str(),
+                student.c_str(), teacher.c_str(), h.label_accuracy);
+  }
+  for (auto& h : out->chain) RMX_RETURN_IF_ERROR(Evaluate(*team, d, &h));
+  // robot-n: robot-a's model, adopted as it is.
+  RMX_RETURN_IF_ERROR(team->WaitUntil([&] { return !team->Model("robot-n", "robot-n", "objects").is_null(); },
+                                      milliseconds(30000), "robot-n to adopt robot-a's model"));
+  out->direct.robot = "robot-n", out->direct.camera = a.student_camera;
+  RMX_RETURN_IF_ERROR(Evaluate(*team, d, &out->direct));
+  return Status::Ok();
+}
+
+}  // namespace
+
+RunResult RunChain(const Settings& s, const DataSet& d, const Arrangement& a, int domain) {
+  RunResult r;
+  r.data_set = d.name;
+  r.arrangement = a.name;
+  r.status = Run(s, d, a, domain, &r);
+  return r;
+}
+
+}  // namespace rmx::repro
