@@ -19,7 +19,7 @@ RUN cmake -S . -B build -DCMAKE_BUILD_TYPE=RelWithDebInfo -DRMX_BUILD_TESTS=OFF 
 FROM debian:12-slim AS runtime
 RUN apt-get update \
     && apt-get install -y --no-install-recommends \
-         libddsc0debian libopencv-core406 libopencv-ml406 libspdlog1.10 libfmt9 libsqlite3-0 libssl3 \
+         libddsc0debian libopencv-core406 libopencv-ml406 libopencv-imgproc406 libopencv-imgcodecs406 libopencv-features2d406 libspdlog1.10 libfmt9 libsqlite3-0 libssl3 \
          libstdc++6 libgcc-s1 libc6 \
     && rm -rf /var/lib/apt/lists/* \
     && useradd --system --home-dir /var/lib/rmx --create-home --shell /usr/sbin/nologin rmx
