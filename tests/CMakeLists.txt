@@ -58,3 +58,10 @@ if(TARGET rmxd AND TARGET rmxctl)
   add_test(NAME docker.check COMMAND bash ${CMAKE_SOURCE_DIR}/docker/check.sh ${CMAKE_BINARY_DIR})
   set_tests_properties(docker.check PROPERTIES LABELS docker TIMEOUT 200)
 endif()
+
+# Benchmarks print figures and never assert speed. The suite runs only the seconds-long smoke mode
+# (label `bench`); full runs: build/bin/rmx-bench (see docs/performance.md).
+if(TARGET rmx-bench)
+  add_test(NAME bench_smoke COMMAND rmx-bench --smoke --domain 79 --workdir ${CMAKE_BINARY_DIR}/bench-smoke)
+  set_tests_properties(bench_smoke PROPERTIES LABELS bench RUN_SERIAL TRUE TIMEOUT 300)
+endif()

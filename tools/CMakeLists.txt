@@ -6,8 +6,6 @@ if(rmxctl_srcs)
 endif()
 
 # Test utility: publishes valid or deliberately broken models (used by the integration tests).
-add_executable(rmx-inject rmxinject/main.cc)
-target_link_libraries(rmx-inject PRIVATE rmx_net rmx_learn rmx_core CLI11::CLI11)
 
 # Labelled CSV from the simulated world, for rmxctl ingest / eval and the demo.
 add_executable(rmx-sim rmxsim/main.cc)
@@ -24,9 +22,22 @@ target_link_libraries(rmx-images PRIVATE ${OpenCV_LIBS} CLI11::CLI11)
 target_include_directories(rmx-images PRIVATE ${OpenCV_INCLUDE_DIRS})
 
 # Shared by the reproduction and benchmark tools: drive a team of real rmxd processes.
-add_library(rmx_team STATIC common/team.cc)
+add_library(rmx_team STATIC common/team.cc common/synthetic_model.cc)
 target_include_directories(rmx_team PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(rmx_team PUBLIC rmx_net rmx_core rmx_progress)
+
+# Test utility: publishes valid or deliberately broken models of any size (integration tests, rmx-bench).
+add_executable(rmx-inject rmxinject/main.cc)
+target_link_libraries(rmx-inject PRIVATE rmx_team rmx_net rmx_learn rmx_core CLI11::CLI11)
+
+# Benchmarks: real rmxd processes on loopback next to ddsperf, and the learner kernels (rmx-bench --help).
+file(GLOB bench_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench/*.cc)
+if(bench_srcs)
+  add_executable(rmx-bench ${bench_srcs})
+  target_include_directories(rmx-bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(rmx-bench PRIVATE rmx_team rmx_learn rmx_sim rmx_transfer rmx_store rmx_core CLI11::CLI11)
+  add_dependencies(rmx-bench rmxd rmx-inject)
+endif()
 
 # Reproductions of the papers: tools/repro/<name>/*.cc, each a program linked with the team driver.
 file(GLOB repro_dirs LIST_DIRECTORIES true ${CMAKE_CURRENT_SOURCE_DIR}/repro/*)

@@ -5,6 +5,7 @@
 #include <string>
 
 #include "core/status.h"
+#include "net/builtin_config.h"
 #include "net/dds_entity.h"
 
 namespace rmx::net {
@@ -44,8 +45,5 @@ class Participant {
   }
   ~Participant() { participant_.Reset(); }  // before the domain share goes
 };
-
-// The built-in config with comments and the XML prolog removed, as handed to dds_create_domain.
-std::string BuiltinLoopbackConfig();
 
 }  // namespace rmx::net

@@ -66,6 +66,15 @@ Team::~Team() {
 }
 
 Status Team::Start(Json config, std::chrono::milliseconds timeout) {
+  const std::string id = config.value("robot_id", "");
+  RMX_RETURN_IF_ERROR(Spawn(std::move(config)));
+  Status up = WaitUntil([&] { return Call(id, "stats", Json::object(), std::chrono::milliseconds(1000)).ok(); },
+                        timeout, "rmxd " + id + " to answer");
+  if (!up.ok()) return Status::Timeout(up.message() + "; log:\n" + Log(id));
+  return Status::Ok();
+}
+
+Status Team::Spawn(Json config) {
   if (!config.contains("robot_id")) return Status::InvalidArgument("config has no robot_id");
   const std::string id = config["robot_id"].get<std::string>();
   config["domain"] = domain_;
@@ -87,9 +96,6 @@ Status Team::Start(Json config, std::chrono::milliseconds timeout) {
   }
   if (pid < 0) return Status::Io("fork failed");
   m.pid = pid;
-  Status up = WaitUntil([&] { return Call(id, "stats", Json::object(), std::chrono::milliseconds(1000)).ok(); },
-                        timeout, "rmxd " + id + " to answer");
-  if (!up.ok()) return Status::Timeout(up.message() + "; log:\n" + Log(id));
   return Status::Ok();
 }
 

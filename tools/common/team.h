@@ -42,6 +42,8 @@ class Team {
   // Writes `config` (its robot_id, domain and store are filled in when missing) and starts rmxd;
   // returns once the daemon answers, or kTimeout with the tail of its log.
   Status Start(Json config, std::chrono::milliseconds timeout = std::chrono::milliseconds(15000));
+  // Like Start, but returns as soon as the process runs (for starting many daemons at once).
+  Status Spawn(Json config);
   // SIGTERM and wait (clean) or SIGKILL (crash).
   Status Stop(const std::string& robot, bool crash = false);
   Status Restart(const std::string& robot);

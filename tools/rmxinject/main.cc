@@ -6,6 +6,9 @@
 #include <cstdio>
 #include <mutex>
 
+#include <chrono>
+
+#include "common/synthetic_model.h"
 #include "core/cbor.h"
 #include "core/model.h"
 #include "learn/property_learner.h"
@@ -68,7 +71,10 @@ int main(int argc, char** argv) {
   CLI::App app{"rmx-inject: publish one valid or deliberately broken model (for tests)"};
   std::string owner = "intruder", learner = "color", mode = "valid", wait_for, dds_config;
   int domain = 0, timeout_ms = 5000;
-  uint64_t version = 1;
+  uint64_t version = 1, seed = 1;
+  size_t payload_bytes = 0;
+  int count = 1, changed = 0;
+  bool json = false;
   app.add_option("--domain", domain, "DDS domain id")->check(CLI::Range(0, 232));
   app.add_option("--owner", owner, "robot id to publish as");
   app.add_option("--learner", learner, "learner name");
@@ -76,6 +82,11 @@ int main(int argc, char** argv) {
   app.add_option("--wait-for", wait_for, "publish once this robot has announced itself");
   app.add_option("--timeout-ms", timeout_ms, "how long to wait for the robot and the acknowledgement");
   app.add_option("--dds-config", dds_config, "Cyclone DDS XML (default: built-in loopback)");
+  app.add_option("--payload-bytes", payload_bytes, "publish a synthetic property model of about this many bytes (0: a small trained one)");
+  app.add_option("--count", count, "publish this many models (learners LEARNER-0 .. LEARNER-(N-1) when N > 1)")->check(CLI::Range(1, 100000));
+  app.add_option("--seed", seed, "content seed of the synthetic model");
+  app.add_option("--changed-properties", changed, "perturb this many properties of the synthetic model (a small change)");
+  app.add_option("--json", json, "print one JSON line with sizes and wall-clock timestamps (microseconds)");
   app.add_option("--mode", mode, "what to send")
       ->check(CLI::IsMember({"valid", "flip-payload", "flip-meta", "unknown-kind", "newer-schema", "bad-payload"}));
   try {
@@ -83,14 +94,25 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     return app.exit(e) == 0 ? 0 : 2;
   }
-  auto model = ValidModel(owner, learner, version);
-  if (!model.ok()) return std::fprintf(stderr, "rmx-inject: %s\n", model.status().ToString().c_str()), 1;
-  if (mode == "unknown-kind") model->kind = "telepathy";
-  if (mode == "newer-schema") model->schema = 99;
-  if (mode == "bad-payload") model->payload = core::ToCbor({{"not", "a property model"}});
-  core::WireModel wire = core::Seal(*model);  // a consistent checksum for the modes above
-  if (mode == "flip-payload") wire.payload[wire.payload.size() / 2] ^= 0x01;
-  if (mode == "flip-meta") wire.meta[wire.meta.size() / 2] ^= 0x01;
+  std::vector<core::WireModel> wires;
+  for (int i = 0; i < count; i++) {
+    const std::string name = count > 1 ? learner + "-" + std::to_string(i) : learner;
+    auto model = payload_bytes > 0
+                     ? tools::SyntheticPropertyModel({owner, name, version, payload_bytes, seed + uint64_t(i), changed})
+                     : ValidModel(owner, name, version);
+    if (!model.ok()) return std::fprintf(stderr, "rmx-inject: %s\n", model.status().ToString().c_str()), 1;
+    if (mode == "unknown-kind") model->kind = "telepathy";
+    if (mode == "newer-schema") model->schema = 99;
+    if (mode == "bad-payload") model->payload = core::ToCbor({{"not", "a property model"}});
+    core::WireModel wire = core::Seal(*model);  // a consistent checksum for the modes above
+    if (mode == "flip-payload") wire.payload[wire.payload.size() / 2] ^= 0x01;
+    if (mode == "flip-meta") wire.meta[wire.meta.size() / 2] ^= 0x01;
+    wires.push_back(std::move(wire));
+  }
+  const auto wall_us = [] {
+    return (long long)std::chrono::duration_cast<std::chrono::microseconds>(
+               std::chrono::system_clock::now().time_since_epoch()).count();
+  };
 
   Waiter waiter(wait_for);
   auto bus = net::Bus::Open({owner, domain, dds_config, 2000}, &waiter);
@@ -101,10 +123,25 @@ int main(int argc, char** argv) {
     if (rmx::Status s = (*bus)->WaitForModelReaders(1, timeout_ms); !s.ok())
       return std::fprintf(stderr, "rmx-inject: %s\n", s.ToString().c_str()), 1;
   }
-  if (rmx::Status s = (*bus)->PublishModel(wire); !s.ok())
-    return std::fprintf(stderr, "rmx-inject: %s\n", s.ToString().c_str()), 1;
+  const long long start_us = wall_us();
+  size_t bytes = 0;
+  for (const auto& wire : wires) {
+    if (rmx::Status s = (*bus)->PublishModel(wire); !s.ok())
+      return std::fprintf(stderr, "rmx-inject: %s\n", s.ToString().c_str()), 1;
+    bytes += wire.ByteSize();
+  }
+  const long long written_us = wall_us();
   if (rmx::Status s = (*bus)->FlushModels(timeout_ms); !s.ok())
     return std::fprintf(stderr, "rmx-inject: %s\n", s.ToString().c_str()), 1;
-  std::printf("published %s (%s, %zu bytes)\n", core::ModelId(owner, learner, version).c_str(), mode.c_str(), wire.ByteSize());
+  const long long acked_us = wall_us();
+  if (json) {
+    std::printf("{\"models\": %zu, \"bytes\": %zu, \"start_us\": %lld, \"written_us\": %lld, \"acked_us\": %lld}\n",
+                wires.size(), bytes, start_us, written_us, acked_us);
+  } else {
+    for (const auto& w : wires)
+      std::printf("published %s (%s, %zu bytes)\n", core::ModelId(w.owner, w.learner, w.version).c_str(), mode.c_str(),
+                  w.ByteSize());
+  }
+  std::fflush(stdout);
   return 0;
 }

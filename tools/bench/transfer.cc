@@ -1,0 +1,96 @@
+// Model transfer: rmx-inject (robot A) publishes K synthetic property models of one size; rmxd B
+// verifies, validates and stores them. The figure is bytes / (last stored_at on B - first write on A),
+// next to ddsperf's throughput for the same sample size and Cyclone config, measured in the same run.
+#include <cmath>
+#include <nlohmann/json.hpp>
+
+#include "bench/bench.h"
+#include "bench/child.h"
+#include "bench/ddsperf.h"
+#include "common/team.h"
+
+namespace rmx::bench {
+namespace {
+
+struct Size {
+  const char* name;
+  size_t bytes;
+};
+
+// One burst: returns MB/s.
+Result<double> RmxBurst(const BenchOptions& o, tools::Team& team, const std::string& robot, const std::string& learner,
+                        size_t bytes, int count) {
+  const std::string cfg = CycloneConfigPath(o);
+  RMX_ASSIGN_OR_RETURN(Child inject,
+                       Child::Spawn({tools::BinDir() + "/rmx-inject", "--domain", std::to_string(o.domain), "--owner",
+                                     "bench-a", "--learner", learner, "--payload-bytes", std::to_string(bytes), "--count",
+                                     std::to_string(count), "--wait-for", robot, "--timeout-ms", "180000", "--json", "1",
+                                     "--dds-config", cfg},
+                                    {}, o.workdir + "/inject.txt"));
+  RMX_ASSIGN_OR_RETURN(int rc, inject.Wait(std::chrono::minutes(5)));
+  if (rc != 0) return Status::Internal("rmx-inject exited with " + std::to_string(rc) + ":\n" + inject.Output());
+  const std::string out = inject.Output();
+  const auto brace = out.rfind('{');
+  if (brace == std::string::npos) return Status::Internal("rmx-inject printed no timing:\n" + out);
+  const core::Json t = core::Json::parse(out.substr(brace), nullptr, false);
+  if (t.is_discarded()) return Status::Internal("rmx-inject printed bad timing:\n" + out);
+  const double start_ms = t["start_us"].get<double>() / 1000.0;
+  const double sent = t["bytes"].get<double>();
+  // Wait until B holds all of them (its counter), then read when each was committed.
+  int stored = 0;
+  double end_ms = 0;
+  RMX_RETURN_IF_ERROR(team.WaitUntil(
+      [&] {
+        auto r = team.Call(robot, "models", {{"peer", "bench-a"}}, std::chrono::milliseconds(30000));
+        if (!r.ok()) return false;
+        stored = 0;
+        end_ms = 0;
+        for (const auto& m : (*r)["models"]) {
+          const std::string l = m["learner"];
+          if (l.rfind(learner, 0) != 0) continue;
+          stored++;
+          end_ms = std::max(end_ms, m["stored_at_ms"].get<double>());
+        }
+        return stored == count;
+      },
+      std::chrono::minutes(3), std::to_string(count) + " models on " + robot));
+  // stored_at_ms has millisecond resolution: never report a burst shorter than one millisecond.
+  const double ms = std::max(1.0, end_ms - start_ms);
+  return sent / (ms / 1000.0) / 1e6;
+}
+
+}  // namespace
+
+Status RunTransfer(const BenchOptions& o) {
+  std::vector<Size> sizes = {{"64KB", 64 << 10}, {"1MB", 1 << 20}, {"16MB", 16 << 20}, {"64MB", 64 << 20},
+                             {"128MB", size_t(128) << 20}};
+  if (o.smoke) sizes.resize(2);
+  const size_t burst_bytes = o.smoke ? (4 << 20) : (32 << 20);  // small models go in bursts
+  RMX_ASSIGN_OR_RETURN(auto team, tools::Team::Create(o.domain, o.workdir + "/transfer"));
+  Note("transfer: rmx-inject -> rmxd (verify, validate, store) vs ddsperf pub/sub, Cyclone config " +
+       CycloneConfigPath(o));
+  for (const Size& sz : sizes) {
+    const int count = int(std::max<size_t>(1, burst_bytes / sz.bytes));
+    const std::string robot = std::string("bench-b-") + sz.name;
+    core::Json cfg = {{"robot_id", robot}, {"merge", {{"policy", "off"}}}, {"log_level", "warn"}};
+    if (!o.dds_config.empty()) cfg["dds_config"] = o.dds_config;
+    RMX_RETURN_IF_ERROR(team->Start(cfg));
+    std::vector<double> rmx, dds, ratio;
+    for (int r = 0; r < o.repeats; r++) {
+      auto mbs = RmxBurst(o, *team, robot, "r" + std::to_string(r) + "-", sz.bytes, count);
+      if (!mbs.ok()) return mbs.status().Annotate(std::string("rmx transfer ") + sz.name);
+      auto d = DdsperfThroughput(o, sz.bytes, o.smoke ? 2 : (sz.bytes >= (size_t(64) << 20) ? 8 : 4));
+      if (!d.ok()) return d.status().Annotate(std::string("ddsperf ") + sz.name);
+      rmx.push_back(*mbs);
+      dds.push_back(*d);
+      ratio.push_back(*mbs / *d);
+    }
+    RMX_RETURN_IF_ERROR(team->Stop(robot));
+    Report(o, "transfer", std::string("rmx ") + sz.name + " x" + std::to_string(count), Summarize(rmx), "MB/s");
+    Report(o, "transfer", std::string("ddsperf ") + sz.name, Summarize(dds), "MB/s");
+    Report(o, "transfer", std::string("ratio ") + sz.name, Summarize(ratio), "rmx/ddsperf");
+  }
+  return Status::Ok();
+}
+
+}  // namespace rmx::bench
