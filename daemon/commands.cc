@@ -25,7 +25,7 @@ std::string OptString(const Json& a, const char* key) {
 
 Json ModelRow(const store::StoredModel& m) {
   return {{"owner", m.wire.owner}, {"learner", m.wire.learner}, {"kind", m.wire.kind}, {"version", m.wire.version},
-          {"schema", m.wire.schema}, {"bytes", m.wire.ByteSize()}, {"checksum", m.wire.checksum},
+          {"schema", m.wire.schema}, {"bytes", m.byte_size}, {"checksum", m.wire.checksum},
           {"status", m.status}, {"own", m.own}, {"stored_at_ms", m.stored_at_ms}};
 }
 
@@ -120,7 +120,7 @@ Daemon::Reply Daemon::CmdModels(const core::Bytes& body) {
   RMX_ASSIGN_OR_RETURN(Json a, Args(body));
   const std::string peer = OptString(a, "peer");
   Json rows = Json::array();
-  for (const auto& m : store_->LatestModels(peer)) rows.push_back(ModelRow(m));
+  for (const auto& m : store_->LatestModelSummaries(peer)) rows.push_back(ModelRow(m));
   return core::ToCbor({{"robot_id", config_.robot_id}, {"models", rows}});
 }
 

@@ -55,6 +55,9 @@ Daemon::Daemon(core::Config config, std::unique_ptr<store::Store> store)
   learn::RegisterBuiltinKinds(registry_);
   learn_ = std::make_unique<Executor>("learn");
   control_ = std::make_unique<Executor>("control");
+  transfer_ = std::make_unique<Transfer>(config_, store_.get(), &stats_, [this](core::WireModel&& w) {
+    control_->Post([this, w = std::move(w)] { IntakeModel(w); });
+  });
 }
 
 Daemon::~Daemon() { Shutdown(); }
@@ -73,6 +76,7 @@ Status Daemon::Start() {
   host_.RestoreAll();
   net::BusOptions bo{config_.robot_id, config_.domain, config_.dds_config, config_.liveliness_lease_ms};
   RMX_ASSIGN_OR_RETURN(bus_, net::Bus::Open(bo, this));
+  transfer_->Attach(bus_.get());
   spdlog::info("robot {} on DDS domain {} (config: {}), store {}", config_.robot_id, config_.domain,
                bus_->config_source(), config_.store);
   negotiator_ = std::make_unique<Negotiator>(
@@ -103,6 +107,7 @@ void Daemon::Shutdown() {
   learn_->Stop();
   control_->Stop();
   negotiator_.reset();
+  transfer_->Detach();
   if (bus_) {
     Status s = bus_->Leave(config_.robot_id);
     if (!s.ok()) spdlog::warn("leave: {}", s.ToString());
@@ -129,7 +134,7 @@ void Daemon::Announce() {
 
 Status Daemon::Publish(const core::WireModel& wire) {
   if (!bus_) return Status::FailedPrecondition("not connected");
-  Status s = bus_->PublishModel(wire);
+  Status s = transfer_->Chunked(wire) ? transfer_->Offer(wire) : bus_->PublishModel(wire);
   if (!s.ok()) {
     stats_.Inc("publish_failed");
     spdlog::error("publish {}: {}", core::ModelId(wire.owner, wire.learner, wire.version), s.ToString());

@@ -18,6 +18,7 @@
 #include "peer_table.h"
 #include "stats.h"
 #include "store/store.h"
+#include "transfer.h"
 
 namespace rmx::daemon {
 
@@ -43,6 +44,9 @@ class Daemon : public net::BusHandler {
   void OnLabel(net::LabelMsg&& m) override;
   void OnMapping(net::MappingMsg&& m) override;
   void OnCommand(net::CommandMsg&& m) override;
+  void OnManifest(net::ManifestMsg&& m) override { transfer_->OnManifest(std::move(m)); }
+  void OnChunkRequest(net::ChunkRequestMsg&& r) override { transfer_->OnChunkRequest(std::move(r)); }
+  void OnChunk(net::ChunkMsg&& c) override { transfer_->OnChunk(std::move(c)); }
 
  private:
   Daemon(core::Config config, std::unique_ptr<store::Store> store);
@@ -87,6 +91,7 @@ class Daemon : public net::BusHandler {
   Stats stats_;
   PeerTable peers_;
   LearnerHost host_;
+  std::unique_ptr<Transfer> transfer_;  // chunked transfer (transfer.h); created before bus_
   std::unique_ptr<net::Bus> bus_;
   std::unique_ptr<Negotiator> negotiator_;  // control executor
   const std::chrono::steady_clock::time_point started_ = std::chrono::steady_clock::now();

@@ -1,5 +1,5 @@
 # librmx: one static library per module, with one-way dependencies:
-#   core <- store, features <- learn, sim <- transfer <- net <- daemon
+#   core <- store, features <- learn, sim <- transfer <- net <- daemon;  net, store <- sync <- daemon
 function(rmx_module name)
   cmake_parse_arguments(M "" "" "DEPS" ${ARGN})
   file(GLOB srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${name}/*.cc)
@@ -29,3 +29,4 @@ if(TARGET rmx_net)
 configure_file(${CMAKE_CURRENT_SOURCE_DIR}/net/loopback_xml.h.in ${CMAKE_BINARY_DIR}/generated/net/loopback_xml.h @ONLY)
 target_include_directories(rmx_net PRIVATE ${CMAKE_BINARY_DIR}/generated)
 endif()
+rmx_module(sync DEPS rmx_net rmx_store rmx_core)

@@ -2,7 +2,7 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 
 # One unit-test binary per lib module: tests/unit/<module>/*_test.cc
-foreach(module core store learn sim net transfer features daemon)
+foreach(module core store learn sim net transfer features daemon sync)
   file(GLOB srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/${module}/*.cc)
   if(srcs)
     add_executable(unit_${module} ${srcs})

@@ -28,7 +28,7 @@ target_link_libraries(rmx_team PUBLIC rmx_net rmx_core rmx_progress)
 
 # Test utility: publishes valid or deliberately broken models of any size (integration tests, rmx-bench).
 add_executable(rmx-inject rmxinject/main.cc)
-target_link_libraries(rmx-inject PRIVATE rmx_team rmx_net rmx_learn rmx_core CLI11::CLI11)
+target_link_libraries(rmx-inject PRIVATE rmx_team rmx_sync rmx_net rmx_learn rmx_core CLI11::CLI11)
 
 # Benchmarks: real rmxd processes on loopback next to ddsperf, and the learner kernels (rmx-bench --help).
 file(GLOB bench_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench/*.cc)

@@ -69,6 +69,10 @@ N BuildSchema() {
       {"publish", N::Object("Publishing.", {
           {"on_train", N::Bool("Publish each new model version as soon as it is stored.").Default("true")},
       }).Default("{}")},
+      {"transfer", N::Object("Model transfer (docs/wire.md#chunked-model-transfer).", {
+          {"chunked_min_bytes", N::Int("Models whose envelope is at least this large travel as a manifest plus content-addressed chunks (a receiver fetches only the chunks it lacks); smaller ones as one rmx/Model sample.", 0, 9.0e15).Default("1048576")},
+          {"peer_budget_bytes_per_s", N::Int("Bandwidth this robot spends sending chunks to any one peer, in bytes per second; 0 = unlimited.", 0, 9.0e15).Default("0")},
+      }).Default("{}")},
   });
 }
 
@@ -197,6 +201,10 @@ Result<Config> ParseConfig(const std::string& text) {
     c.negotiation_timeout_ms = Get<int>(sc, "negotiation_timeout_ms", c.negotiation_timeout_ms);
   }
   if (doc.contains("publish")) c.publish_on_train = Get<bool>(doc["publish"], "on_train", true);
+  if (doc.contains("transfer")) {
+    c.chunked_min_bytes = Get<uint64_t>(doc["transfer"], "chunked_min_bytes", c.chunked_min_bytes);
+    c.peer_budget_bytes_per_s = Get<uint64_t>(doc["transfer"], "peer_budget_bytes_per_s", c.peer_budget_bytes_per_s);
+  }
   return c;
 }
 

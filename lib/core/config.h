@@ -52,6 +52,8 @@ struct Config {
   std::string merge_policy = "auto";  // auto | off
   bool train_auto = true;
   bool publish_on_train = true;
+  uint64_t chunked_min_bytes = 1 << 20;  // envelopes this large go as manifest + chunks
+  uint64_t peer_budget_bytes_per_s = 0;  // chunk bandwidth per peer, 0 = unlimited
   // Shared context and mapping negotiation.
   long context_keep = 20000;         // shared-context observations kept per robot
   long mapping_min_pairs = 10;       // paired observations needed before proposing a mapping

@@ -18,6 +18,12 @@ struct Bus::Impl {
   Writer<LabelMsg> label_w;
   Writer<MappingMsg> mapping_w;
   Writer<ReplyMsg> reply_w;
+  Writer<ManifestMsg> manifest_w;
+  Writer<ChunkRequestMsg> chunk_request_w;
+  Writer<ChunkMsg> chunk_w;
+  Reader<ManifestMsg> manifest_r;
+  Reader<ChunkRequestMsg> chunk_request_r;
+  Reader<ChunkMsg> chunk_r;
   Reader<AnnounceMsg> announce_r;
   Reader<core::WireModel> model_r;
   Reader<MembershipMsg> membership_r;
@@ -56,12 +62,19 @@ Status Bus::Impl::Create(const BusOptions& o) {
   RMX_ASSIGN_OR_RETURN(label_r, Reader<LabelMsg>::Create(pp, local(StreamQos())));
   RMX_ASSIGN_OR_RETURN(mapping_r, Reader<MappingMsg>::Create(pp, local(MappingQos())));
   RMX_ASSIGN_OR_RETURN(command_r, Reader<CommandMsg>::Create(pp, CommandQos(o.robot_id)));
+  RMX_ASSIGN_OR_RETURN(manifest_w, Writer<ManifestMsg>::Create(pp, ModelQos()));
+  RMX_ASSIGN_OR_RETURN(chunk_request_w, Writer<ChunkRequestMsg>::Create(pp, MappingQos()));
+  RMX_ASSIGN_OR_RETURN(chunk_w, Writer<ChunkMsg>::Create(pp, ChunkQos()));
+  RMX_ASSIGN_OR_RETURN(manifest_r, Reader<ManifestMsg>::Create(pp, local(ModelQos())));
+  RMX_ASSIGN_OR_RETURN(chunk_request_r, Reader<ChunkRequestMsg>::Create(pp, local(MappingQos())));
+  RMX_ASSIGN_OR_RETURN(chunk_r, Reader<ChunkMsg>::Create(pp, local(ChunkQos())));
 
   RMX_ASSIGN_OR_RETURN(waitset, Checked(dds_create_waitset(pp), "create waitset"));
   RMX_ASSIGN_OR_RETURN(stop, Checked(dds_create_guardcondition(pp), "create guard condition"));
   RMX_RETURN_IF_ERROR(DdsStatus(dds_waitset_attach(waitset, stop, 0), "attach guard"));
   const dds_entity_t readers[] = {announce_r.get(), model_r.get(), membership_r.get(), certainty_r.get(),
-                                  label_r.get(), mapping_r.get(), command_r.get()};
+                                  label_r.get(), mapping_r.get(), command_r.get(),
+                                  manifest_r.get(), chunk_request_r.get(), chunk_r.get()};
   for (dds_entity_t rd : readers) {
     RMX_ASSIGN_OR_RETURN(dds_entity_t cond, Checked(dds_create_readcondition(rd, DDS_ANY_STATE), "read condition"));
     RMX_RETURN_IF_ERROR(DdsStatus(dds_waitset_attach(waitset, cond, rd), "attach read condition"));
@@ -95,6 +108,12 @@ void Bus::Impl::Run() {
         mapping_r.TakeAll([&](MappingMsg&& m, const dds_sample_info_t&) { handler->OnMapping(std::move(m)); });
       } else if (rd == command_r.get()) {
         command_r.TakeAll([&](CommandMsg&& m, const dds_sample_info_t&) { handler->OnCommand(std::move(m)); });
+      } else if (rd == manifest_r.get()) {
+        manifest_r.TakeAll([&](ManifestMsg&& m, const dds_sample_info_t&) { handler->OnManifest(std::move(m)); });
+      } else if (rd == chunk_request_r.get()) {
+        chunk_request_r.TakeAll([&](ChunkRequestMsg&& m, const dds_sample_info_t&) { handler->OnChunkRequest(std::move(m)); });
+      } else if (rd == chunk_r.get()) {
+        chunk_r.TakeAll([&](ChunkMsg&& m, const dds_sample_info_t&) { handler->OnChunk(std::move(m)); });
       }
     }
   }
@@ -146,6 +165,13 @@ Status Bus::PublishMapping(const MappingMsg& m) { return impl_->mapping_w.Write(
 Status Bus::SendReply(const ReplyMsg& m) {
   RMX_RETURN_IF_ERROR(impl_->reply_w.Write(m));
   return impl_->reply_w.Unregister(m);
+}
+
+Status Bus::PublishManifest(const ManifestMsg& m) { return impl_->manifest_w.Write(m); }
+Status Bus::RequestChunks(const ChunkRequestMsg& m) { return impl_->chunk_request_w.Write(m); }
+Status Bus::SendChunk(const ChunkMsg& m) {
+  RMX_RETURN_IF_ERROR(impl_->chunk_w.Write(m));
+  return impl_->chunk_w.Unregister(m);
 }
 
 Status Bus::FlushModels(int timeout_ms) {

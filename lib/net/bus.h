@@ -26,6 +26,10 @@ class BusHandler {
   virtual void OnLabel(LabelMsg&& m) = 0;
   virtual void OnMapping(MappingMsg&& m) = 0;
   virtual void OnCommand(CommandMsg&& m) = 0;
+  // Chunked model transfer (sync::ChunkServer / sync::ChunkFetcher); ignored unless overridden.
+  virtual void OnManifest(ManifestMsg&&) {}
+  virtual void OnChunkRequest(ChunkRequestMsg&&) {}
+  virtual void OnChunk(ChunkMsg&&) {}
 };
 
 struct BusOptions {
@@ -56,6 +60,10 @@ class Bus {
   Status PublishLabel(const LabelMsg& m);
   Status PublishMapping(const MappingMsg& m);
   Status SendReply(const ReplyMsg& m);
+  // Chunked model transfer. SendChunk may block up to 30 s while earlier chunks drain.
+  Status PublishManifest(const ManifestMsg& m);
+  Status RequestChunks(const ChunkRequestMsg& m);
+  Status SendChunk(const ChunkMsg& m);
   // Waits until every matched reader acknowledged our model samples (or the timeout passed: kTimeout).
   Status FlushModels(int timeout_ms);
   // Waits until our model writer is matched with at least `count` readers (kTimeout otherwise). A

@@ -28,7 +28,91 @@ std::vector<double> Doubles(const dds_sequence_double& q) {
   return q._buffer ? std::vector<double>(q._buffer, q._buffer + q._length) : std::vector<double>();
 }
 
+constexpr size_t kDigestBytes = 32;
+
+// Hex digests <-> 32 raw bytes each. A malformed hex digest becomes zero bytes (it then matches no chunk).
+core::Bytes RawDigests(const std::vector<std::string>& hex) {
+  core::Bytes out(hex.size() * kDigestBytes, 0);
+  auto nibble = [](char c) -> int {
+    return c >= '0' && c <= '9' ? c - '0' : c >= 'a' && c <= 'f' ? c - 'a' + 10 : c >= 'A' && c <= 'F' ? c - 'A' + 10 : -1;
+  };
+  for (size_t i = 0; i < hex.size(); i++) {
+    if (hex[i].size() != 2 * kDigestBytes) continue;
+    for (size_t b = 0; b < kDigestBytes; b++) {
+      const int hi = nibble(hex[i][2 * b]), lo = nibble(hex[i][2 * b + 1]);
+      if (hi < 0 || lo < 0) break;
+      out[i * kDigestBytes + b] = uint8_t(hi << 4 | lo);
+    }
+  }
+  return out;
+}
+std::vector<std::string> HexDigests(const dds_sequence_octet& q) {
+  static const char* kHex = "0123456789abcdef";
+  std::vector<std::string> out;
+  if (!q._buffer) return out;
+  for (size_t i = 0; i + kDigestBytes <= q._length; i += kDigestBytes) {
+    std::string h(2 * kDigestBytes, '0');
+    for (size_t b = 0; b < kDigestBytes; b++) {
+      h[2 * b] = kHex[q._buffer[i + b] >> 4];
+      h[2 * b + 1] = kHex[q._buffer[i + b] & 15];
+    }
+    out.push_back(std::move(h));
+  }
+  return out;
+}
+
 }  // namespace
+
+ManifestIdl ToIdl(const ManifestMsg& m) {
+  ManifestIdl h;
+  h.digests = RawDigests(m.digests);
+  rmx_ModelManifest& s = h.s;
+  s.owner = Str(m.owner);
+  s.learner = Str(m.learner);
+  s.kind = Str(m.kind);
+  s.version = m.version;
+  s.schema = m.schema;
+  s.checksum = Str(m.checksum);
+  s.meta = Octets(m.meta);
+  s.payload_bytes = m.payload_bytes;
+  s.digests = Octets(h.digests);  // the vector's buffer does not move with the holder
+  s.sizes._buffer = const_cast<uint32_t*>(m.sizes.data());
+  s.sizes._length = s.sizes._maximum = uint32_t(m.sizes.size());
+  s.sizes._release = false;
+  return h;
+}
+
+ChunkRequestIdl ToIdl(const ChunkRequestMsg& m) {
+  ChunkRequestIdl h;
+  h.digests = RawDigests(m.digests);
+  h.s.requester = Str(m.requester);
+  h.s.owner = Str(m.owner);
+  h.s.learner = Str(m.learner);
+  h.s.version = m.version;
+  h.s.digests = Octets(h.digests);
+  return h;
+}
+
+rmx_Chunk ToIdl(const ChunkMsg& m) {
+  rmx_Chunk s{};
+  s.requester = Str(m.requester);
+  s.digest = Str(m.digest);
+  s.data = Octets(m.data);
+  return s;
+}
+
+ManifestMsg FromIdl(const rmx_ModelManifest& s) {
+  ManifestMsg m{Str(s.owner), Str(s.learner), Str(s.kind), s.version, s.schema, Str(s.checksum), Octets(s.meta),
+                s.payload_bytes, HexDigests(s.digests), {}};
+  if (s.sizes._buffer) m.sizes.assign(s.sizes._buffer, s.sizes._buffer + s.sizes._length);
+  return m;
+}
+
+ChunkRequestMsg FromIdl(const rmx_ChunkRequest& s) {
+  return {Str(s.requester), Str(s.owner), Str(s.learner), s.version, HexDigests(s.digests)};
+}
+
+ChunkMsg FromIdl(const rmx_Chunk& s) { return {Str(s.requester), Str(s.digest), Octets(s.data)}; }
 
 rmx_Announce ToIdl(const AnnounceMsg& m) {
   rmx_Announce s{};

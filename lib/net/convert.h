@@ -17,6 +17,19 @@ rmx_Label ToIdl(const LabelMsg& m);
 rmx_Mapping ToIdl(const MappingMsg& m);
 rmx_Command ToIdl(const CommandMsg& m);
 rmx_Reply ToIdl(const ReplyMsg& m);
+rmx_Chunk ToIdl(const ChunkMsg& m);
+
+// These own buffers for the raw digests: keep the holder alive while the IDL struct is used.
+struct ManifestIdl {
+  rmx_ModelManifest s{};
+  core::Bytes digests;
+};
+struct ChunkRequestIdl {
+  rmx_ChunkRequest s{};
+  core::Bytes digests;
+};
+ManifestIdl ToIdl(const ManifestMsg& m);
+ChunkRequestIdl ToIdl(const ChunkRequestMsg& m);
 
 AnnounceMsg FromIdl(const rmx_Announce& s);
 core::WireModel FromIdl(const rmx_Model& s);
@@ -26,5 +39,8 @@ LabelMsg FromIdl(const rmx_Label& s);
 MappingMsg FromIdl(const rmx_Mapping& s);
 CommandMsg FromIdl(const rmx_Command& s);
 ReplyMsg FromIdl(const rmx_Reply& s);
+ManifestMsg FromIdl(const rmx_ModelManifest& s);
+ChunkRequestMsg FromIdl(const rmx_ChunkRequest& s);
+ChunkMsg FromIdl(const rmx_Chunk& s);
 
 }  // namespace rmx::net

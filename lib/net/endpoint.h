@@ -18,7 +18,16 @@ template <> struct Topic<CertaintyMsg> { using Idl = rmx_Certainty; static const
 template <> struct Topic<LabelMsg> { using Idl = rmx_Label; static constexpr const dds_topic_descriptor_t* kDesc = &rmx_Label_desc; static constexpr const char* kName = "rmx/Label"; };
 template <> struct Topic<MappingMsg> { using Idl = rmx_Mapping; static constexpr const dds_topic_descriptor_t* kDesc = &rmx_Mapping_desc; static constexpr const char* kName = "rmx/Mapping"; };
 template <> struct Topic<CommandMsg> { using Idl = rmx_Command; static constexpr const dds_topic_descriptor_t* kDesc = &rmx_Command_desc; static constexpr const char* kName = "rmx/Command"; };
+template <> struct Topic<ManifestMsg> { using Idl = rmx_ModelManifest; static constexpr const dds_topic_descriptor_t* kDesc = &rmx_ModelManifest_desc; static constexpr const char* kName = "rmx/ModelManifest"; };
+template <> struct Topic<ChunkRequestMsg> { using Idl = rmx_ChunkRequest; static constexpr const dds_topic_descriptor_t* kDesc = &rmx_ChunkRequest_desc; static constexpr const char* kName = "rmx/ChunkRequest"; };
+template <> struct Topic<ChunkMsg> { using Idl = rmx_Chunk; static constexpr const dds_topic_descriptor_t* kDesc = &rmx_Chunk_desc; static constexpr const char* kName = "rmx/Chunk"; };
 template <> struct Topic<ReplyMsg> { using Idl = rmx_Reply; static constexpr const dds_topic_descriptor_t* kDesc = &rmx_Reply_desc; static constexpr const char* kName = "rmx/Reply"; };
+
+// The sample to hand to dds_write: the IDL struct itself, or the struct inside a holder that owns
+// converted buffers (convert.h).
+template <typename T> const void* IdlPtr(const T& s) { return &s; }
+inline const void* IdlPtr(const ManifestIdl& h) { return &h.s; }
+inline const void* IdlPtr(const ChunkRequestIdl& h) { return &h.s; }
 
 // Creates (or finds) the topic of Msg in participant `pp`.
 template <typename Msg>
@@ -40,16 +49,16 @@ class Writer {
   }
   Status Write(const Msg& m) const {
     auto s = ToIdl(m);
-    return DdsStatus(dds_write(wr_, &s), std::string("write ") + Topic<Msg>::kName);
+    return DdsStatus(dds_write(wr_, IdlPtr(s)), std::string("write ") + Topic<Msg>::kName);
   }
   // Frees the instance on both sides (volatile streams: one instance per context id).
   Status Unregister(const Msg& m) const {
     auto s = ToIdl(m);
-    return DdsStatus(dds_unregister_instance(wr_, &s), std::string("unregister ") + Topic<Msg>::kName);
+    return DdsStatus(dds_unregister_instance(wr_, IdlPtr(s)), std::string("unregister ") + Topic<Msg>::kName);
   }
   Status Dispose(const Msg& m) const {
     auto s = ToIdl(m);
-    return DdsStatus(dds_dispose(wr_, &s), std::string("dispose ") + Topic<Msg>::kName);
+    return DdsStatus(dds_dispose(wr_, IdlPtr(s)), std::string("dispose ") + Topic<Msg>::kName);
   }
   dds_entity_t get() const { return wr_; }
 

@@ -72,6 +72,34 @@ struct ReplyMsg {
   core::Bytes body;    // CBOR result
 };
 
+// Chunked model transfer: digests are lowercase hex SHA-256 here (32 raw bytes each on the wire).
+struct ManifestMsg {
+  std::string owner;
+  std::string learner;
+  std::string kind;
+  uint64_t version = 0;
+  uint32_t schema = 1;
+  std::string checksum;
+  core::Bytes meta;
+  uint64_t payload_bytes = 0;
+  std::vector<std::string> digests;  // in payload order
+  std::vector<uint32_t> sizes;
+};
+
+struct ChunkRequestMsg {
+  std::string requester;
+  std::string owner;
+  std::string learner;
+  uint64_t version = 0;
+  std::vector<std::string> digests;
+};
+
+struct ChunkMsg {
+  std::string requester;
+  std::string digest;
+  core::Bytes data;
+};
+
 // The rmx wire protocol version carried in Announce.
 inline constexpr uint32_t kProtocolVersion = 1;
 

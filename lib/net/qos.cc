@@ -41,6 +41,12 @@ Qos StreamQos() {
   return q;
 }
 
+Qos ChunkQos() {
+  Qos q = Reliable(DDS_SECS(30));
+  dds_qset_history(q.get(), DDS_HISTORY_KEEP_ALL, 0);
+  return q;
+}
+
 Qos MappingQos() {
   Qos q = Reliable(DDS_SECS(2));
   TransientLocalLast1(q.get());

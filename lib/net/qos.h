@@ -20,6 +20,8 @@ Qos AnnounceQos(int lease_ms);
 Qos ModelQos();
 // Shared-context streams (Membership, Certainty, Label): reliable, volatile, keep-all.
 Qos StreamQos();
+// Chunks: reliable, keep-all, volatile, with time for a large burst to drain.
+Qos ChunkQos();
 // Mapping negotiation: reliable, transient-local, keep-last 1 per (proposer, responder, kind).
 Qos MappingQos();
 // rmxctl request/reply: reliable, volatile, keep-all. `user_data` tags the endpoint with a robot id.

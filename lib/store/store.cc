@@ -214,6 +214,10 @@ Status Prepare(sqlite3* db) {
     if (!row || st.Text(0) != "wal") return Status::Io("cannot switch the store to WAL mode");
   }
   RMX_RETURN_IF_ERROR(Exec(db, "PRAGMA synchronous = FULL; PRAGMA foreign_keys = ON"));
+  // Chunks of large models (chunked transfer), added without a schema bump: stores written before
+  // it gain the empty table, and older builds ignore it.
+  RMX_RETURN_IF_ERROR(Exec(db, "CREATE TABLE IF NOT EXISTS chunks(digest TEXT PRIMARY KEY, data BLOB NOT NULL, "
+                               "stored_at_ms INTEGER NOT NULL)"));
   if (!fresh) return Status::Ok();
   return InTransaction(db, [&] {
     RMX_RETURN_IF_ERROR(Exec(db, kSchema));
@@ -238,6 +242,7 @@ StoredModel ReadModel(const Stmt& st) {
   m.own = st.Int(8) != 0;
   m.status = st.Text(9);
   m.stored_at_ms = st.Int(10);
+  m.byte_size = m.wire.ByteSize();
   return m;
 }
 
@@ -440,6 +445,30 @@ std::vector<StoredModel> Store::LatestModels(const std::string& owner) const {
   return OrLog(ReadModels(st), "latest models");
 }
 
+std::vector<StoredModel> Store::LatestModelSummaries(const std::string& owner) const {
+  std::lock_guard<std::mutex> lock(mu_);
+  // As LatestModels, without reading the blobs: listing 64 MB models must not load them.
+  Stmt st(db_,
+          "SELECT m.owner, m.learner, m.kind, m.version, m.schema, m.checksum, x'', x'', m.own, m.status, "
+          "m.stored_at_ms, length(m.meta) + length(m.payload) FROM models m JOIN (SELECT owner, learner, "
+          "max(version) AS version FROM models WHERE ?1 = '' OR owner = ?1 GROUP BY owner, learner) l "
+          "ON m.owner = l.owner AND m.learner = l.learner AND m.version = l.version ORDER BY m.owner, m.learner");
+  st.Bind(owner);
+  std::vector<StoredModel> out;
+  for (;;) {
+    auto row = st.Step();
+    if (!row.ok()) {
+      spdlog::error("store: latest model summaries: {}", row.status().ToString());
+      break;
+    }
+    if (!*row) break;
+    StoredModel m = ReadModel(st);
+    m.byte_size = uint64_t(st.Int(11));
+    out.push_back(std::move(m));
+  }
+  return out;
+}
+
 std::vector<StoredModel> Store::ModelHistory(const std::string& owner, const std::string& learner) const {
   std::lock_guard<std::mutex> lock(mu_);
   Stmt st(db_, (std::string("SELECT ") + kModelColumns +
@@ -611,6 +640,39 @@ std::optional<std::string> Store::GetMeta(const std::string& key) const {
   if (!found.ok()) spdlog::error("store: get meta {}: {}", key, found.status().ToString());
   if (!found.ok() || !*found) return std::nullopt;
   return st.Text(0);
+}
+
+// ---- chunks ------------------------------------------------------------------------------------
+
+Status Store::PutChunk(const std::string& digest, const core::Bytes& data) { return PutChunks({{digest, data}}); }
+
+Status Store::PutChunks(const std::vector<std::pair<std::string, core::Bytes>>& chunks) {
+  std::lock_guard<std::mutex> lock(mu_);
+  const int64_t now = NowMs();
+  return InTransaction(db_, [&] {
+    for (const auto& [digest, data] : chunks)
+      RMX_RETURN_IF_ERROR(
+          Stmt(db_, "INSERT INTO chunks(digest, data, stored_at_ms) VALUES(?1, ?2, ?3) ON CONFLICT(digest) DO NOTHING")
+              .Bind(digest, data, now)
+              .Run());
+    return Status::Ok();
+  }).Annotate("put " + std::to_string(chunks.size()) + " chunks");
+}
+
+std::optional<core::Bytes> Store::GetChunk(const std::string& digest) const {
+  std::lock_guard<std::mutex> lock(mu_);
+  Stmt st(db_, "SELECT data FROM chunks WHERE digest = ?1");
+  auto found = st.Bind(digest).Step();
+  if (!found.ok()) spdlog::error("store: get chunk {}: {}", digest, found.status().ToString());
+  if (!found.ok() || !*found) return std::nullopt;
+  return st.Blob(0);
+}
+
+bool Store::HasChunk(const std::string& digest) const {
+  std::lock_guard<std::mutex> lock(mu_);
+  Stmt st(db_, "SELECT 1 FROM chunks WHERE digest = ?1");
+  auto found = st.Bind(digest).Step();
+  return found.ok() && *found;
 }
 
 // ---- shared-context observations -------------------------------------------------------------

@@ -26,6 +26,7 @@ struct StoredModel {
   bool own = true;          // false: received from a peer
   int64_t stored_at_ms = 0; // wall clock when committed
   std::string status;       // "own", "received", "adopted", "refused: <reason>", "unverified", ...
+  uint64_t byte_size = 0;   // meta + payload bytes (also filled when they were not read)
 };
 
 struct PeerRecord {
@@ -74,6 +75,8 @@ class Store {
   uint64_t MaxVersion(const std::string& owner, const std::string& learner) const;
   // The latest version of every (owner, learner); owner "" = all owners.
   std::vector<StoredModel> LatestModels(const std::string& owner = "") const;
+  // The same rows with empty meta and payload (byte_size still set): cheap for listing.
+  std::vector<StoredModel> LatestModelSummaries(const std::string& owner = "") const;
   // Every stored version of (owner, learner), oldest first.
   std::vector<StoredModel> ModelHistory(const std::string& owner, const std::string& learner) const;
 
@@ -103,6 +106,14 @@ class Store {
   // All stored observations of `robot`, oldest first.
   std::vector<ContextRecord> Contexts(const std::string& robot) const;
   long ContextCount(const std::string& robot) const;
+
+  // --- chunks of large models (chunked transfer), keyed by the hex SHA-256 of their bytes -------
+  // Storing a digest already held is a no-op that returns Ok. The caller has verified the digest.
+  Status PutChunk(const std::string& digest, const core::Bytes& data);
+  // Several (digest, data) in one transaction.
+  Status PutChunks(const std::vector<std::pair<std::string, core::Bytes>>& chunks);
+  std::optional<core::Bytes> GetChunk(const std::string& digest) const;
+  bool HasChunk(const std::string& digest) const;
 
   // --- key/value for small daemon state (counters that must survive restarts) -------------------
   Status PutMeta(const std::string& key, const std::string& value);

@@ -12,6 +12,8 @@
 namespace rmx::bench {
 namespace {
 
+constexpr double kPubStartS = 0.3;  // the publisher starts this long after the subscriber
+
 std::map<std::string, std::string> Env(const BenchOptions& o) { return {{"CYCLONEDDS_URI", "file://" + CycloneConfigPath(o)}}; }
 
 }  // namespace
@@ -29,7 +31,7 @@ Result<double> DdsperfThroughput(const BenchOptions& o, size_t bytes, int second
   const std::string dom = std::to_string(o.domain);
   RMX_ASSIGN_OR_RETURN(Child sub, Child::Spawn({ddsperf, "-i", dom, "-D", std::to_string(seconds + 3), "sub", "waitset"},
                                                Env(o), o.workdir + "/ddsperf-sub.txt"));
-  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  std::this_thread::sleep_for(std::chrono::milliseconds(int(kPubStartS * 1000)));
   RMX_ASSIGN_OR_RETURN(Child pub, Child::Spawn({ddsperf, "-i", dom, "-D", std::to_string(seconds), "pub", "size",
                                                 std::to_string(bytes)},
                                                Env(o), o.workdir + "/ddsperf-pub.txt"));
@@ -54,8 +56,10 @@ Result<double> DdsperfThroughput(const BenchOptions& o, size_t bytes, int second
       t1 = t, n1 = total;
     }
   }
-  if (t1 <= t0 || n1 <= n0) return Status::Internal("ddsperf sub reported too little data:\n" + sub.Output());
-  return double(n1 - n0) * double(bytes) / (t1 - t0) / 1e6;
+  if (t1 > t0 && n1 > n0) return double(n1 - n0) * double(bytes) / (t1 - t0) / 1e6;
+  // Samples so large that one report holds them all: count from when the publisher was started.
+  if (t0 > kPubStartS) return double(n0) * double(bytes) / (t0 - kPubStartS) / 1e6;
+  return Status::Internal("ddsperf sub reported too little data:\n" + sub.Output());
 }
 
 Result<double> DdsperfRoundTripMedianUs(const BenchOptions& o, int seconds) {

@@ -5,6 +5,7 @@
 #include <condition_variable>
 #include <cstdio>
 #include <mutex>
+#include <thread>
 
 #include <chrono>
 
@@ -14,6 +15,7 @@
 #include "learn/property_learner.h"
 #include "learn/registry.h"
 #include "net/bus.h"
+#include "sync/chunk_server.h"
 
 namespace {
 
@@ -40,12 +42,23 @@ class Waiter : public net::BusHandler {
   void OnLabel(net::LabelMsg&&) override {}
   void OnMapping(net::MappingMsg&&) override {}
   void OnCommand(net::CommandMsg&&) override {}
+  void OnChunkRequest(net::ChunkRequestMsg&& r) override {
+    std::lock_guard<std::mutex> lock(mu_);
+    if (server_ && r.owner == owner_) server_->OnRequest(std::move(r));
+  }
+  void Serve(sync::ChunkServer* server, const std::string& owner) {
+    std::lock_guard<std::mutex> lock(mu_);
+    server_ = server;
+    owner_ = owner;
+  }
 
  private:
   std::string target_;
   std::mutex mu_;
   std::condition_variable cv_;
   bool seen_ = false;
+  sync::ChunkServer* server_ = nullptr;
+  std::string owner_;
 };
 
 Result<core::Model> ValidModel(const std::string& owner, const std::string& learner, uint64_t version) {
@@ -74,7 +87,9 @@ int main(int argc, char** argv) {
   uint64_t version = 1, seed = 1;
   size_t payload_bytes = 0;
   int count = 1, changed = 0;
-  bool json = false;
+  bool json = false, chunked = false;
+  uint64_t budget = 0;
+  int linger_ms = 3000;
   app.add_option("--domain", domain, "DDS domain id")->check(CLI::Range(0, 232));
   app.add_option("--owner", owner, "robot id to publish as");
   app.add_option("--learner", learner, "learner name");
@@ -87,6 +102,9 @@ int main(int argc, char** argv) {
   app.add_option("--seed", seed, "content seed of the synthetic model");
   app.add_option("--changed-properties", changed, "perturb this many properties of the synthetic model (a small change)");
   app.add_option("--json", json, "print one JSON line with sizes and wall-clock timestamps (microseconds)");
+  app.add_flag("--chunked", chunked, "offer the models as manifest + chunks and serve chunk requests until idle");
+  app.add_option("--budget-bytes-per-s", budget, "with --chunked: bandwidth per requesting peer (0 = unlimited)");
+  app.add_option("--linger-ms", linger_ms, "with --chunked: exit after this long without a chunk request");
   app.add_option("--mode", mode, "what to send")
       ->check(CLI::IsMember({"valid", "flip-payload", "flip-meta", "unknown-kind", "newer-schema", "bad-payload"}));
   try {
@@ -125,6 +143,27 @@ int main(int argc, char** argv) {
   }
   const long long start_us = wall_us();
   size_t bytes = 0;
+  if (chunked) {
+    sync::ServerOptions so;
+    so.peer_budget_bytes_per_s = budget;
+    sync::ChunkServer server(bus->get(), so, [](const std::string&, uint64_t) {});
+    waiter.Serve(&server, owner);
+    for (const auto& wire : wires) {
+      if (rmx::Status s = server.Offer(wire); !s.ok()) {
+        waiter.Serve(nullptr, owner);
+        return std::fprintf(stderr, "rmx-inject: %s\n", s.ToString().c_str()), 1;
+      }
+      bytes += wire.ByteSize();
+    }
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::milliseconds(timeout_ms);
+    while (server.IdleMs() < linger_ms && std::chrono::steady_clock::now() < deadline) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    waiter.Serve(nullptr, owner);
+    std::printf("{\"models\": %zu, \"bytes\": %zu, \"bytes_served\": %llu, \"start_us\": %lld, \"end_us\": %lld}\n",
+                wires.size(), bytes, (unsigned long long)server.bytes_served(), start_us, wall_us());
+    return 0;
+  }
   for (const auto& wire : wires) {
     if (rmx::Status s = (*bus)->PublishModel(wire); !s.ok())
       return std::fprintf(stderr, "rmx-inject: %s\n", s.ToString().c_str()), 1;

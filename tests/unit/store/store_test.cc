@@ -215,6 +215,37 @@ TEST_F(StoreTest, LatestModelsHoldsTheHighestVersionPerOwnerAndLearnerInOrder) {
   EXPECT_EQ(Ids(store->LatestModels("c")), "");
 }
 
+TEST_F(StoreTest, LatestModelSummariesAreTheLatestRowsWithoutBlobs) {
+  auto store = OpenOrDie(Path());
+  ASSERT_TRUE(store);
+  const core::WireModel w = MakeWire("a", "x", 2);
+  ASSERT_TRUE(store->PutModel(MakeWire("a", "x", 1), true, "own").ok());
+  ASSERT_TRUE(store->PutModel(w, true, "own").ok());
+  const auto rows = store->LatestModelSummaries();
+  EXPECT_EQ(Ids(rows), "a/x@2");
+  ASSERT_EQ(rows.size(), 1u);
+  EXPECT_TRUE(rows[0].wire.payload.empty());
+  EXPECT_EQ(rows[0].byte_size, w.ByteSize());
+  EXPECT_EQ(rows[0].wire.checksum, w.checksum);
+}
+
+TEST_F(StoreTest, ChunksPersistAcrossReopenAndRepeatsAreNoOps) {
+  const core::Bytes a = {1, 2, 3}, b(300000, 7);
+  {
+    auto store = OpenOrDie(Path());
+    ASSERT_TRUE(store);
+    EXPECT_FALSE(store->HasChunk("da"));
+    ASSERT_TRUE(store->PutChunks({{"da", a}, {"db", b}}).ok());
+    ASSERT_TRUE(store->PutChunk("da", a).ok());
+  }
+  auto store = OpenOrDie(Path());
+  ASSERT_TRUE(store);
+  EXPECT_TRUE(store->HasChunk("da"));
+  EXPECT_EQ(store->GetChunk("db"), b);
+  EXPECT_EQ(store->GetChunk("da"), a);
+  EXPECT_FALSE(store->GetChunk("dc").has_value());
+}
+
 TEST_F(StoreTest, ConcurrentWritersAreSerialised) {
   auto store = OpenOrDie(Path());
   ASSERT_TRUE(store);

@@ -1,0 +1,50 @@
+// The daemon's chunked model transfer: large own models are offered as a manifest plus chunks
+// (sync::ChunkServer, within the per-peer budget of transfer.peer_budget_bytes_per_s); peers'
+// manifests are fetched chunk by chunk (sync::ChunkFetcher) and the reassembled envelope goes to the
+// same intake as a model received whole. Created before the bus; Attach() once the bus exists,
+// Detach() before it goes. The On* calls may come from the bus thread at any time. Thread-safe.
+#pragma once
+
+#include <functional>
+#include <memory>
+#include <mutex>
+
+#include "core/config.h"
+#include "net/bus.h"
+#include "stats.h"
+#include "store/store.h"
+#include "sync/chunk_fetcher.h"
+#include "sync/chunk_server.h"
+
+namespace rmx::daemon {
+
+class Transfer {
+ public:
+  using Deliver = std::function<void(core::WireModel&& wire)>;
+  Transfer(const core::Config& config, store::Store* store, Stats* stats, Deliver deliver);
+  ~Transfer();
+
+  void Attach(net::Bus* bus);
+  void Detach();
+
+  // True when `wire` is large enough to travel chunked.
+  bool Chunked(const core::WireModel& wire) const { return wire.ByteSize() >= min_bytes_; }
+  // Offers an own model chunked; kFailedPrecondition before Attach.
+  Status Offer(const core::WireModel& wire);
+
+  void OnManifest(net::ManifestMsg&& m);
+  void OnChunkRequest(net::ChunkRequestMsg&& r);
+  void OnChunk(net::ChunkMsg&& c);
+
+ private:
+  const core::Config& config_;
+  store::Store* store_;
+  Stats* stats_;
+  Deliver deliver_;
+  const uint64_t min_bytes_;
+  std::mutex mu_;
+  std::unique_ptr<sync::ChunkServer> server_;
+  std::unique_ptr<sync::ChunkFetcher> fetcher_;
+};
+
+}  // namespace rmx::daemon

@@ -1,0 +1,196 @@
+#include "sync/chunk_fetcher.h"
+
+#include <spdlog/spdlog.h>
+
+#include "core/checksum.h"
+
+namespace rmx::sync {
+
+using Clock = std::chrono::steady_clock;
+
+ChunkFetcher::ChunkFetcher(net::Bus* bus, store::Store* store, FetcherOptions options, Held held, Deliver deliver,
+                           Counter count)
+    : bus_(bus),
+      store_(store),
+      options_(std::move(options)),
+      held_(std::move(held)),
+      deliver_(std::move(deliver)),
+      count_(std::move(count)) {
+  thread_ = std::thread([this] { Run(); });
+}
+
+ChunkFetcher::~ChunkFetcher() {
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    stop_ = true;
+  }
+  cv_.notify_all();
+  thread_.join();
+}
+
+void ChunkFetcher::OnManifest(net::ManifestMsg&& m) {
+  if (m.owner == options_.robot_id) return;
+  std::lock_guard<std::mutex> lock(mu_);
+  queue_.emplace_back(std::move(m));
+  cv_.notify_all();
+}
+
+void ChunkFetcher::OnChunk(net::ChunkMsg&& c) {
+  if (c.requester != options_.robot_id) return;  // sent to another robot
+  std::lock_guard<std::mutex> lock(mu_);
+  queue_.emplace_back(std::move(c));
+  cv_.notify_all();
+}
+
+size_t ChunkFetcher::Pending() const {
+  std::lock_guard<std::mutex> lock(mu_);
+  return pending_count_;
+}
+
+void ChunkFetcher::Run() {
+  std::unique_lock<std::mutex> lock(mu_);
+  for (;;) {
+    cv_.wait_for(lock, std::chrono::milliseconds(std::max(50, options_.retry_ms / 4)),
+                 [&] { return stop_ || !queue_.empty(); });
+    if (stop_) return;
+    auto items = std::move(queue_);
+    queue_.clear();
+    lock.unlock();
+    // Chunks that arrived together are stored in one transaction (one fsync, not one per chunk).
+    std::vector<net::ChunkMsg> chunks;
+    for (auto& item : items) {
+      if (auto* c = std::get_if<net::ChunkMsg>(&item)) {
+        chunks.push_back(std::move(*c));
+        continue;
+      }
+      if (!chunks.empty()) HandleChunks(std::move(chunks)), chunks.clear();
+      HandleManifest(std::move(std::get<net::ManifestMsg>(item)));
+    }
+    if (!chunks.empty()) HandleChunks(std::move(chunks));
+    // Re-ask for what has not come: the sender may have restarted, or a request was lost with it.
+    const auto now = Clock::now();
+    for (auto& [key, t] : pending_)
+      if (now - t.last_progress > std::chrono::milliseconds(options_.retry_ms)) {
+        count_("chunk_requests_repeated", 1);
+        Request(t);
+        t.last_progress = now;
+      }
+    lock.lock();
+    pending_count_ = pending_.size();
+  }
+}
+
+void ChunkFetcher::HandleManifest(net::ManifestMsg&& m) {
+  const Key key{m.owner, m.learner};
+  const std::string id = core::ModelId(m.owner, m.learner, m.version);
+  uint64_t sum = 0;
+  for (uint32_t s : m.sizes) sum += s;
+  if (m.digests.size() != m.sizes.size() || sum != m.payload_bytes || m.payload_bytes > options_.max_payload_bytes) {
+    count_("manifests_dropped/malformed", 1);
+    spdlog::warn("dropped manifest {}: {} digests, {} sizes summing to {} of {} bytes", id, m.digests.size(),
+                 m.sizes.size(), sum, m.payload_bytes);
+    return;
+  }
+  if (held_(m.owner, m.learner, m.version)) return;
+  auto it = pending_.find(key);
+  if (it != pending_.end()) {
+    if (it->second.manifest.version > m.version) return;  // stale
+    if (it->second.manifest.version == m.version && it->second.manifest.checksum == m.checksum) {
+      Request(it->second);  // announced again (the sender restarted): ask now
+      it->second.last_progress = Clock::now();
+      return;
+    }
+  }
+  Transfer t;
+  uint64_t reused = 0;
+  for (size_t i = 0; i < m.digests.size(); i++) {
+    if (store_->HasChunk(m.digests[i])) reused += m.sizes[i];
+    else t.missing.insert(m.digests[i]);
+  }
+  count_("manifests_received", 1);
+  count_("chunk_bytes_reused", reused);
+  spdlog::info("manifest {}: {} bytes in {} chunks, {} missing ({} bytes held)", id, m.payload_bytes, m.digests.size(),
+               t.missing.size(), reused);
+  t.manifest = std::move(m);
+  t.last_progress = Clock::now();
+  if (t.missing.empty()) return Complete(std::move(t));
+  Request(t);
+  pending_[key] = std::move(t);
+}
+
+void ChunkFetcher::Request(const Transfer& t) {
+  constexpr size_t kPerRequest = 2048;  // 64 KiB of digests per sample
+  // Ask in payload order, so the sender streams the model front to back.
+  std::vector<std::string> ordered;
+  for (const auto& d : t.manifest.digests)
+    if (t.missing.count(d)) ordered.push_back(d);
+  for (size_t i = 0; i < ordered.size(); i += kPerRequest) {
+    net::ChunkRequestMsg r{options_.robot_id, t.manifest.owner, t.manifest.learner, t.manifest.version,
+                           std::vector<std::string>(ordered.begin() + long(i),
+                                                    ordered.begin() + long(std::min(ordered.size(), i + kPerRequest)))};
+    if (Status s = bus_->RequestChunks(r); !s.ok()) spdlog::warn("request chunks: {}", s.ToString());
+  }
+}
+
+void ChunkFetcher::HandleChunks(std::vector<net::ChunkMsg>&& chunks) {
+  std::vector<std::pair<std::string, core::Bytes>> keep;
+  std::set<std::string> seen;
+  for (auto& c : chunks) {
+    bool wanted = false;
+    for (const auto& [k, t] : pending_) wanted = wanted || t.missing.count(c.digest) > 0;
+    if (!wanted || !seen.insert(c.digest).second) {
+      count_("chunks_unexpected", 1);  // a repeat, or for a transfer already replaced
+      continue;
+    }
+    if (core::Sha256Hex(c.data.data(), c.data.size()) != c.digest) {
+      count_("chunks_dropped/digest", 1);
+      spdlog::warn("dropped chunk {}: its bytes do not match its digest", c.digest);
+      continue;
+    }
+    keep.emplace_back(std::move(c.digest), std::move(c.data));
+  }
+  if (keep.empty()) return;
+  if (Status s = store_->PutChunks(keep); !s.ok()) {
+    count_("chunks_dropped/store", keep.size());
+    spdlog::error("store chunks: {}", s.ToString());
+    return;  // asked again after retry_ms
+  }
+  const auto now = Clock::now();
+  for (const auto& [digest, data] : keep) {
+    count_("chunks_received", 1);
+    count_("chunk_bytes_received", data.size());
+    for (auto& [k, t] : pending_)
+      if (t.missing.erase(digest)) t.last_progress = now;
+  }
+  for (auto it = pending_.begin(); it != pending_.end();) {
+    if (it->second.missing.empty()) {
+      Transfer done = std::move(it->second);
+      it = pending_.erase(it);
+      Complete(std::move(done));
+    } else {
+      ++it;
+    }
+  }
+}
+
+void ChunkFetcher::Complete(Transfer&& t) {
+  const net::ManifestMsg& m = t.manifest;
+  core::WireModel w{m.owner, m.learner, m.kind, m.version, m.schema, m.checksum, m.meta, {}};
+  w.payload.reserve(m.payload_bytes);
+  for (const auto& d : m.digests) {
+    auto chunk = store_->GetChunk(d);
+    if (!chunk) {  // cannot happen unless the store lost it: fetch again
+      count_("chunks_lost", 1);
+      Transfer again = std::move(t);
+      again.missing.insert(d);
+      Request(again);
+      pending_[{again.manifest.owner, again.manifest.learner}] = std::move(again);
+      return;
+    }
+    w.payload.insert(w.payload.end(), chunk->begin(), chunk->end());
+  }
+  count_("chunked_models_assembled", 1);
+  deliver_(std::move(w));
+}
+
+}  // namespace rmx::sync

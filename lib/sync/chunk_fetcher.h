@@ -1,0 +1,77 @@
+// The receiving side of chunked model transfer: for each manifest it asks the owner only for the
+// chunks the store lacks (from an earlier version or an interrupted transfer), verifies and persists
+// each chunk as it arrives (so a transfer resumes after either side restarts), re-asks when no chunk
+// came for a while, and hands the reassembled envelope to `deliver`, which verifies it like any model.
+// One worker thread; the On* calls only queue. Thread-safe.
+#pragma once
+
+#include <condition_variable>
+#include <deque>
+#include <functional>
+#include <map>
+#include <mutex>
+#include <set>
+#include <string>
+#include <thread>
+#include <variant>
+#include <vector>
+
+#include "core/model.h"
+#include "net/bus.h"
+#include "store/store.h"
+#include "sync/chunk_server.h"
+
+namespace rmx::sync {
+
+struct FetcherOptions {
+  std::string robot_id;
+  int retry_ms = 1000;                       // re-ask for missing chunks after this long without one
+  uint64_t max_payload_bytes = uint64_t(1) << 30;  // larger manifests are dropped
+};
+
+class ChunkFetcher {
+ public:
+  // True when (owner, learner, version) is already stored: its manifest is ignored.
+  using Held = std::function<bool(const std::string& owner, const std::string& learner, uint64_t version)>;
+  using Deliver = std::function<void(core::WireModel&& wire)>;
+  // `bus` and `store` must outlive the fetcher.
+  ChunkFetcher(net::Bus* bus, store::Store* store, FetcherOptions options, Held held, Deliver deliver, Counter count);
+  ~ChunkFetcher();
+  ChunkFetcher(const ChunkFetcher&) = delete;
+  ChunkFetcher& operator=(const ChunkFetcher&) = delete;
+
+  void OnManifest(net::ManifestMsg&& m);
+  void OnChunk(net::ChunkMsg&& c);
+
+  // Transfers waiting for chunks (for tests and stats).
+  size_t Pending() const;
+
+ private:
+  struct Transfer {
+    net::ManifestMsg manifest;
+    std::set<std::string> missing;
+    std::chrono::steady_clock::time_point last_progress;
+  };
+  using Key = std::pair<std::string, std::string>;  // owner, learner
+  void Run();
+  void HandleManifest(net::ManifestMsg&& m);
+  void HandleChunks(std::vector<net::ChunkMsg>&& chunks);
+  void Request(const Transfer& t);
+  void Complete(Transfer&& t);
+
+  net::Bus* bus_;
+  store::Store* store_;
+  const FetcherOptions options_;
+  Held held_;
+  Deliver deliver_;
+  Counter count_;
+  mutable std::mutex mu_;
+  std::condition_variable cv_;
+  std::deque<std::variant<net::ManifestMsg, net::ChunkMsg>> queue_;
+  bool stop_ = false;
+  std::map<Key, Transfer> pending_;  // worker thread only (size read under mu_)
+  size_t pending_count_ = 0;
+  std::thread thread_;
+};
+
+}  // namespace rmx::sync

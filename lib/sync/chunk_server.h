@@ -1,0 +1,79 @@
+// The sending side of chunked model transfer: offers large models as a manifest (rmx/ModelManifest)
+// and answers chunk requests from peers, one sender thread, each requester limited to its own
+// bandwidth budget so one large transfer cannot starve a peer's other traffic. Thread-safe.
+#pragma once
+
+#include <condition_variable>
+#include <cstdint>
+#include <deque>
+#include <functional>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <unordered_map>
+#include <unordered_set>
+
+#include "core/chunking.h"
+#include "core/model.h"
+#include "net/bus.h"
+
+namespace rmx::sync {
+
+// Named counters, e.g. the daemon's Stats::Inc.
+using Counter = std::function<void(const std::string& name, uint64_t by)>;
+
+struct ServerOptions {
+  uint64_t peer_budget_bytes_per_s = 0;  // per requester; 0 = unlimited
+  size_t keep_versions = 2;               // offered versions kept servable per (owner, learner)
+  core::ChunkParams params;
+};
+
+class ChunkServer {
+ public:
+  // `bus` must outlive the server.
+  ChunkServer(net::Bus* bus, ServerOptions options, Counter count);
+  ~ChunkServer();  // stops the sender thread; queued chunks are not sent
+  ChunkServer(const ChunkServer&) = delete;
+  ChunkServer& operator=(const ChunkServer&) = delete;
+
+  // Splits the payload, keeps it servable and publishes the manifest; the write's Status.
+  Status Offer(const core::WireModel& wire);
+  // Call from the bus thread: only queues.
+  void OnRequest(net::ChunkRequestMsg&& request);
+
+  uint64_t bytes_served() const;
+  // Milliseconds since the last request arrived or chunk was sent, 0 while chunks are queued.
+  int64_t IdleMs() const;
+
+ private:
+  struct Slice {
+    std::shared_ptr<const core::Bytes> payload;
+    size_t offset = 0, size = 0;
+  };
+  struct Peer {
+    std::deque<std::string> queue;
+    std::unordered_set<std::string> queued;
+    double tokens = 0;
+    std::chrono::steady_clock::time_point refilled = std::chrono::steady_clock::now();
+  };
+  void Run();
+  void Reindex();  // mu_ held
+
+  net::Bus* bus_;
+  const ServerOptions options_;
+  Counter count_;
+  mutable std::mutex mu_;
+  std::condition_variable cv_;
+  std::map<std::pair<std::string, std::string>, std::deque<std::pair<std::shared_ptr<const core::Bytes>,
+                                                                    std::vector<core::ChunkRef>>>> offered_;
+  std::unordered_map<std::string, Slice> index_;
+  std::map<std::string, Peer> peers_;
+  uint64_t bytes_served_ = 0;
+  std::chrono::steady_clock::time_point last_activity_ = std::chrono::steady_clock::now();
+  bool stop_ = false;
+  std::thread thread_;
+};
+
+}  // namespace rmx::sync

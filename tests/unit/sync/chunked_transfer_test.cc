@@ -1,0 +1,195 @@
+// ChunkServer and ChunkFetcher over two in-process buses on domain 75 (rmx's loopback config):
+// reassembly into the same envelope, a second version fetching only the chunks that changed, and a
+// transfer resumed from the chunks a store kept when the first fetcher went away.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <condition_variable>
+#include <filesystem>
+#include <mutex>
+#include <random>
+
+#include "sync/chunk_fetcher.h"
+#include "sync/chunk_server.h"
+
+namespace rmx::sync {
+namespace {
+
+constexpr int kDomain = 75;
+
+// Forwards chunk traffic to whichever server or fetcher is plugged in.
+class Relay : public net::BusHandler {
+ public:
+  void OnAnnounce(net::AnnounceMsg&&) override {}
+  void OnPeerGone(const std::string&, bool) override {}
+  void OnModel(core::WireModel&&) override {}
+  void OnMembership(net::MembershipMsg&&) override {}
+  void OnCertainty(net::CertaintyMsg&&) override {}
+  void OnLabel(net::LabelMsg&&) override {}
+  void OnMapping(net::MappingMsg&&) override {}
+  void OnCommand(net::CommandMsg&&) override {}
+  void OnManifest(net::ManifestMsg&& m) override {
+    std::lock_guard<std::mutex> l(mu);
+    if (fetcher) fetcher->OnManifest(std::move(m));
+  }
+  void OnChunkRequest(net::ChunkRequestMsg&& r) override {
+    std::lock_guard<std::mutex> l(mu);
+    if (server) server->OnRequest(std::move(r));
+  }
+  void OnChunk(net::ChunkMsg&& c) override {
+    std::lock_guard<std::mutex> l(mu);
+    if (fetcher) fetcher->OnChunk(std::move(c));
+  }
+  std::mutex mu;
+  ChunkServer* server = nullptr;
+  ChunkFetcher* fetcher = nullptr;
+};
+
+core::WireModel Model(uint64_t version, size_t bytes, uint64_t seed, size_t flip = size_t(-1)) {
+  core::WireModel w{"robot-a", "big", "property", version, 1, "", {1, 2, 3}, core::Bytes(bytes)};
+  std::mt19937_64 rng(seed);
+  for (auto& b : w.payload) b = uint8_t(rng());
+  if (flip < bytes) w.payload[flip] ^= 0xff;
+  w.checksum = core::ComputeChecksum(w);
+  return w;
+}
+
+class ChunkedTransferTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    unsetenv("CYCLONEDDS_URI");
+    dir_ = ::testing::TempDir() + "rmx_sync_" + std::to_string(getpid());
+    std::filesystem::create_directories(dir_);
+    auto s = store::Store::Open(dir_ + "/b.db");
+    ASSERT_TRUE(s.ok()) << s.status().ToString();
+    store_ = std::move(s).value();
+    auto a = net::Bus::Open({"robot-a", kDomain, "", 2000}, &relay_a_);
+    auto b = net::Bus::Open({"robot-b", kDomain, "", 2000}, &relay_b_);
+    ASSERT_TRUE(a.ok() && b.ok());
+    bus_a_ = std::move(a).value();
+    bus_b_ = std::move(b).value();
+    server_ = std::make_unique<ChunkServer>(bus_a_.get(), ServerOptions{}, [this](const std::string& n, uint64_t by) {
+      std::lock_guard<std::mutex> l(mu_);
+      counts_[n] += by;
+    });
+    std::lock_guard<std::mutex> l(relay_a_.mu);
+    relay_a_.server = server_.get();
+  }
+  void TearDown() override {
+    StopFetcher();
+    {
+      std::lock_guard<std::mutex> l(relay_a_.mu);
+      relay_a_.server = nullptr;
+    }
+    server_.reset();
+    bus_a_.reset();
+    bus_b_.reset();
+    store_.reset();
+    std::filesystem::remove_all(dir_);
+  }
+  void StartFetcher() {
+    fetcher_ = std::make_unique<ChunkFetcher>(
+        bus_b_.get(), store_.get(), FetcherOptions{"robot-b", 300},
+        [this](const std::string& o, const std::string& l, uint64_t v) {
+          std::lock_guard<std::mutex> g(mu_);
+          for (const auto& w : delivered_)
+            if (w.owner == o && w.learner == l && w.version == v) return true;
+          return false;
+        },
+        [this](core::WireModel&& w) {
+          std::lock_guard<std::mutex> l(mu_);
+          delivered_.push_back(std::move(w));
+          cv_.notify_all();
+        },
+        [this](const std::string& n, uint64_t by) {
+          std::lock_guard<std::mutex> l(mu_);
+          counts_[n] += by;
+        });
+    std::lock_guard<std::mutex> l(relay_b_.mu);
+    relay_b_.fetcher = fetcher_.get();
+  }
+  void StopFetcher() {
+    {
+      std::lock_guard<std::mutex> l(relay_b_.mu);
+      relay_b_.fetcher = nullptr;
+    }
+    fetcher_.reset();
+  }
+  bool WaitDelivered(size_t n) {
+    std::unique_lock<std::mutex> l(mu_);
+    return cv_.wait_for(l, std::chrono::seconds(30), [&] { return delivered_.size() >= n; });
+  }
+  uint64_t Count(const std::string& n) {
+    std::lock_guard<std::mutex> l(mu_);
+    return counts_[n];
+  }
+
+  std::string dir_;
+  Relay relay_a_, relay_b_;
+  std::unique_ptr<store::Store> store_;
+  std::unique_ptr<net::Bus> bus_a_, bus_b_;
+  std::unique_ptr<ChunkServer> server_;
+  std::unique_ptr<ChunkFetcher> fetcher_;
+  std::mutex mu_;
+  std::condition_variable cv_;
+  std::vector<core::WireModel> delivered_;
+  std::map<std::string, uint64_t> counts_;
+};
+
+TEST_F(ChunkedTransferTest, ReassemblesTheSameEnvelopeThenFetchesOnlyChangedChunks) {
+  StartFetcher();
+  const core::WireModel v1 = Model(1, 6 << 20, 1);
+  ASSERT_TRUE(server_->Offer(v1).ok());
+  ASSERT_TRUE(WaitDelivered(1));
+  EXPECT_EQ(delivered_[0].payload, v1.payload);
+  EXPECT_EQ(delivered_[0].meta, v1.meta);
+  EXPECT_EQ(delivered_[0].checksum, core::ComputeChecksum(delivered_[0]));
+  const uint64_t first = Count("chunk_bytes_sent");
+  EXPECT_EQ(first, v1.payload.size());
+
+  const core::WireModel v2 = Model(2, 6 << 20, 1, 3 << 20);  // one byte differs
+  ASSERT_TRUE(server_->Offer(v2).ok());
+  ASSERT_TRUE(WaitDelivered(2));
+  EXPECT_EQ(delivered_[1].payload, v2.payload);
+  EXPECT_EQ(delivered_[1].checksum, v2.checksum);
+  const uint64_t second = Count("chunk_bytes_sent") - first;
+  EXPECT_GT(second, 0u);
+  EXPECT_LE(second, uint64_t(2 << 20));  // at most two maximal chunks
+}
+
+TEST_F(ChunkedTransferTest, AFetcherStartedAgainResumesFromTheStoredChunks) {
+  const core::WireModel v1 = Model(1, 6 << 20, 2);
+  // Half the chunks arrived before the first fetcher went away: store them as it would have.
+  const auto chunks = core::SplitContent(v1.payload);
+  size_t held = 0;
+  for (size_t i = 0; i < chunks.size() / 2; i++) {
+    const auto& c = chunks[i];
+    ASSERT_TRUE(store_->PutChunk(c.digest, core::Bytes(v1.payload.begin() + long(c.offset),
+                                                       v1.payload.begin() + long(c.offset + c.size))).ok());
+    held += c.size;
+  }
+  StartFetcher();
+  ASSERT_TRUE(server_->Offer(v1).ok());
+  ASSERT_TRUE(WaitDelivered(1));
+  EXPECT_EQ(delivered_[0].payload, v1.payload);
+  EXPECT_EQ(Count("chunk_bytes_sent"), v1.payload.size() - held);
+  EXPECT_EQ(Count("chunk_bytes_reused"), held);
+}
+
+TEST_F(ChunkedTransferTest, AChunkNobodyAskedForIsNotStored) {
+  StartFetcher();
+  const core::WireModel v1 = Model(1, 1 << 20, 3);
+  ASSERT_TRUE(server_->Offer(v1).ok());
+  ASSERT_TRUE(WaitDelivered(1));
+  // A forged chunk for a digest nobody asked for is not stored.
+  ASSERT_TRUE(bus_a_->SendChunk({"robot-b", std::string(64, 'a'), {1, 2, 3}}).ok());
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+  while (Count("chunks_unexpected") == 0 && std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  EXPECT_EQ(Count("chunks_unexpected"), 1u);
+  EXPECT_FALSE(store_->HasChunk(std::string(64, 'a')));
+}
+
+}  // namespace
+}  // namespace rmx::sync
