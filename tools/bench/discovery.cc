@@ -84,7 +84,7 @@ Status RunDiscovery(const BenchOptions& o) {
       lost.push_back(round->lost_ms);
     }
     Report(o, "discovery", "discovery " + std::to_string(n) + " daemons", Summarize(disc), "ms");
-    Report(o, "discovery", "SIGKILL noticed, " + std::to_string(n) + " daemons", Summarize(lost), "ms");
+    Report(o, "discovery", "SIGKILL noticed (" + std::to_string(n) + " daemons)", Summarize(lost), "ms");
   }
   return Status::Ok();
 }

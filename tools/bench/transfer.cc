@@ -1,6 +1,7 @@
 // Model transfer: rmx-inject (robot A) publishes K synthetic property models of one size; rmxd B
 // verifies, validates and stores them. The figure is bytes / (last stored_at on B - first write on A),
-// next to ddsperf's throughput for the same sample size and Cyclone config, measured in the same run.
+// whole (rmx/Model) and, from 1 MiB, chunked (rmx/ModelManifest + rmx/Chunk, distinct content so
+// nothing is reused), next to ddsperf's throughput for the same sample size and Cyclone config, measured in the same run.
 #include <cmath>
 #include <nlohmann/json.hpp>
 
@@ -19,14 +20,18 @@ struct Size {
 
 // One burst: returns MB/s.
 Result<double> RmxBurst(const BenchOptions& o, tools::Team& team, const std::string& robot, const std::string& learner,
-                        size_t bytes, int count) {
+                        size_t bytes, int count, bool chunked) {
   const std::string cfg = CycloneConfigPath(o);
-  RMX_ASSIGN_OR_RETURN(Child inject,
-                       Child::Spawn({tools::BinDir() + "/rmx-inject", "--domain", std::to_string(o.domain), "--owner",
-                                     "bench-a", "--learner", learner, "--payload-bytes", std::to_string(bytes), "--count",
-                                     std::to_string(count), "--wait-for", robot, "--timeout-ms", "180000", "--json", "1",
-                                     "--dds-config", cfg},
-                                    {}, o.workdir + "/inject.txt"));
+  std::vector<std::string> argv = {tools::BinDir() + "/rmx-inject", "--domain", std::to_string(o.domain), "--owner",
+                                   "bench-a", "--learner", learner, "--payload-bytes", std::to_string(bytes), "--count",
+                                   std::to_string(count), "--wait-for", robot, "--timeout-ms", "180000", "--json", "1",
+                                   "--dds-config", cfg};
+  // Fresh content every burst: nothing can be reused from an earlier one.
+  static uint64_t seed = 1;
+  argv.insert(argv.end(), {"--seed", std::to_string(seed)});
+  seed += uint64_t(count);
+  if (chunked) argv.insert(argv.end(), {"--chunked", "--linger-ms", "1500"});
+  RMX_ASSIGN_OR_RETURN(Child inject, Child::Spawn(argv, {}, o.workdir + "/inject.txt"));
   RMX_ASSIGN_OR_RETURN(int rc, inject.Wait(std::chrono::minutes(5)));
   if (rc != 0) return Status::Internal("rmx-inject exited with " + std::to_string(rc) + ":\n" + inject.Output());
   const std::string out = inject.Output();
@@ -75,20 +80,31 @@ Status RunTransfer(const BenchOptions& o) {
     core::Json cfg = {{"robot_id", robot}, {"merge", {{"policy", "off"}}}, {"log_level", "warn"}};
     if (!o.dds_config.empty()) cfg["dds_config"] = o.dds_config;
     RMX_RETURN_IF_ERROR(team->Start(cfg));
-    std::vector<double> rmx, dds, ratio;
+    std::vector<double> rmx, dds, ratio, chunked, chunked_ratio;
+    const bool try_chunked = sz.bytes >= (1 << 20);  // rmxd's default transfer.chunked_min_bytes
     for (int r = 0; r < o.repeats; r++) {
-      auto mbs = RmxBurst(o, *team, robot, "r" + std::to_string(r) + "-", sz.bytes, count);
+      auto mbs = RmxBurst(o, *team, robot, "r" + std::to_string(r) + "-", sz.bytes, count, false);
       if (!mbs.ok()) return mbs.status().Annotate(std::string("rmx transfer ") + sz.name);
+      if (try_chunked) {
+        auto c = RmxBurst(o, *team, robot, "c" + std::to_string(r) + "-", sz.bytes, count, true);
+        if (!c.ok()) return c.status().Annotate(std::string("rmx chunked transfer ") + sz.name);
+        chunked.push_back(*c);
+      }
       auto d = DdsperfThroughput(o, sz.bytes, o.smoke ? 2 : (sz.bytes >= (size_t(64) << 20) ? 8 : 4));
       if (!d.ok()) return d.status().Annotate(std::string("ddsperf ") + sz.name);
       rmx.push_back(*mbs);
       dds.push_back(*d);
       ratio.push_back(*mbs / *d);
+      if (try_chunked) chunked_ratio.push_back(chunked.back() / *d);
     }
     RMX_RETURN_IF_ERROR(team->Stop(robot));
     Report(o, "transfer", std::string("rmx ") + sz.name + " x" + std::to_string(count), Summarize(rmx), "MB/s");
     Report(o, "transfer", std::string("ddsperf ") + sz.name, Summarize(dds), "MB/s");
     Report(o, "transfer", std::string("ratio ") + sz.name, Summarize(ratio), "rmx/ddsperf");
+    if (try_chunked) {
+      Report(o, "transfer", std::string("rmx chunked ") + sz.name + " x" + std::to_string(count), Summarize(chunked), "MB/s");
+      Report(o, "transfer", std::string("ratio chunked ") + sz.name, Summarize(chunked_ratio), "rmx/ddsperf");
+    }
   }
   return Status::Ok();
 }
