@@ -102,7 +102,7 @@ void DrawShape(cv::Mat& img, cv::Mat& mask, int kind, cv::Point c, int r, double
 
 std::vector<cv::Mat> LoadPhotos() {
   std::vector<cv::Mat> out;
-  for (const char* f : {"fruits.jpg", "baboon.jpg", "lena.jpg", "building.jpg", "home.jpg", "orange.jpg", "apple.jpg",
+  for (const char* f : {"fruits.jpg", "baboon.jpg", "building.jpg", "home.jpg", "orange.jpg", "apple.jpg",
                         "HappyFish.jpg", "messi5.jpg", "board.jpg", "aero1.jpg", "butterfly.jpg"}) {
     cv::Mat m = cv::imread((fs::path(kDataDir) / f).string(), cv::IMREAD_COLOR);
     if (!m.empty()) out.push_back(m);
