@@ -36,6 +36,7 @@ Status ChunkServer::Offer(const core::WireModel& wire) {
     versions.emplace_back(payload, std::move(chunks));
     while (versions.size() > std::max<size_t>(1, options_.keep_versions)) versions.pop_front();
     Reindex();
+    last_activity_ = Clock::now();  // idle time counts from the offer, not from the (slow) split
   }
   return bus_->PublishManifest(m);
 }

@@ -30,7 +30,7 @@ Result<double> RmxBurst(const BenchOptions& o, tools::Team& team, const std::str
   static uint64_t seed = 1;
   argv.insert(argv.end(), {"--seed", std::to_string(seed)});
   seed += uint64_t(count);
-  if (chunked) argv.insert(argv.end(), {"--chunked", "--linger-ms", "1500"});
+  if (chunked) argv.insert(argv.end(), {"--chunked", "--linger-ms", "5000"});
   RMX_ASSIGN_OR_RETURN(Child inject, Child::Spawn(argv, {}, o.workdir + "/inject.txt"));
   RMX_ASSIGN_OR_RETURN(int rc, inject.Wait(std::chrono::minutes(5)));
   if (rc != 0) return Status::Internal("rmx-inject exited with " + std::to_string(rc) + ":\n" + inject.Output());
