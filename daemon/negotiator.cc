@@ -112,6 +112,12 @@ void Negotiator::Propose(const std::string& peer, const std::string& kind, Done 
 void Negotiator::OnMessage(const net::MappingMsg& m) {
   if (m.proposer == config_->robot_id) return OnAnswer(m);
   if (m.responder == config_->robot_id && m.state == net::MappingState::kPropose) return OnProposal(m);
+  if (m.responder == config_->robot_id && m.state == net::MappingState::kReject) {
+    // The proposer withdrew (it gave up waiting): forget a counter-proposal of ours to it.
+    auto it = countering_.find({m.proposer, m.learner_kind});
+    if (it != countering_.end() && it->second.version == m.version) countering_.erase(it);
+    return;
+  }
   if (m.responder == config_->robot_id && m.state == net::MappingState::kAccept) {
     // The proposer accepted our counter-proposal.
     auto it = countering_.find({m.proposer, m.learner_kind});
@@ -137,6 +143,14 @@ void Negotiator::OnProposal(const net::MappingMsg& m) {
     proposed[k] = v.get<std::string>();
   }
   auto agreed = store_->LatestMapping(peer, m.learner_kind);
+  if (agreed.ok() && agreed->version == m.version && agreed->pairs == proposed) {
+    // We agreed this very proposal already and the proposer did not hear it (our accept was lost, or
+    // it had given up): accept again, so both sides end up holding the same version.
+    Send(peer, config_->robot_id, m.learner_kind, m.version, net::MappingState::kAccept, proposed, nullptr, "");
+    stats_->Inc("mappings_reaccepted");
+    spdlog::info("mapping {}@{} from {}: accepted again (already agreed)", m.learner_kind, m.version, peer);
+    return;
+  }
   if (agreed.ok() && agreed->version >= m.version)
     return reject("stale version " + std::to_string(m.version) + " (agreed " + std::to_string(agreed->version) + ")");
   auto mine = Compute(peer, m.learner_kind);
@@ -273,6 +287,10 @@ void Negotiator::ExpireLoop() {
         }
         for (const auto& key : expired) {
           stats_->Inc("mappings_timed_out");
+          // Withdraw the proposal: rmx/Mapping is transient-local, so without this a peer that comes
+          // back later would still be handed the proposal we gave up on, and agree to it alone.
+          Send(config_->robot_id, key.first, key.second, proposing_[key].version, net::MappingState::kReject, {},
+               nullptr, "withdrawn: no answer within " + std::to_string(config_->negotiation_timeout_ms) + " ms");
           Finish(key, Status::Timeout(key.first + " did not answer the " + key.second + " mapping proposal within " +
                                       std::to_string(config_->negotiation_timeout_ms) + " ms"));
         }

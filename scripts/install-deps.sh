@@ -13,6 +13,7 @@ PACKAGES=(
   libsqlite3-dev libssl-dev
   gnuplot-nox
   iproute2 iputils-ping jq
+  nftables openssl
   opencv-doc
 )
 

@@ -85,7 +85,7 @@ int main(int argc, char** argv) {
   std::string owner = "intruder", learner = "color", mode = "valid", wait_for, dds_config;
   int domain = 0, timeout_ms = 5000;
   uint64_t version = 1, seed = 1;
-  size_t payload_bytes = 0;
+  size_t payload_bytes = 0, pad_bytes = 0;
   int count = 1, changed = 0;
   bool json = false, chunked = false;
   uint64_t budget = 0;
@@ -96,6 +96,7 @@ int main(int argc, char** argv) {
   app.add_option("--model-version", version, "model version");
   app.add_option("--wait-for", wait_for, "publish once this robot has announced itself");
   app.add_option("--timeout-ms", timeout_ms, "how long to wait for the robot and the acknowledgement");
+  app.add_option("--pad-bytes", pad_bytes, "make the model this much larger (a provenance note), e.g. 16777216");
   app.add_option("--dds-config", dds_config, "Cyclone DDS XML (default: built-in loopback)");
   app.add_option("--payload-bytes", payload_bytes, "publish a synthetic property model of about this many bytes (0: a small trained one)");
   app.add_option("--count", count, "publish this many models (learners LEARNER-0 .. LEARNER-(N-1) when N > 1)")->check(CLI::Range(1, 100000));
@@ -122,6 +123,7 @@ int main(int argc, char** argv) {
     if (mode == "unknown-kind") model->kind = "telepathy";
     if (mode == "newer-schema") model->schema = 99;
     if (mode == "bad-payload") model->payload = core::ToCbor({{"not", "a property model"}});
+    if (pad_bytes > 0) model->provenance.notes["padding"] = std::string(pad_bytes, 'p');
     core::WireModel wire = core::Seal(*model);  // a consistent checksum for the modes above
     if (mode == "flip-payload") wire.payload[wire.payload.size() / 2] ^= 0x01;
     if (mode == "flip-meta") wire.meta[wire.meta.size() / 2] ^= 0x01;
@@ -165,6 +167,11 @@ int main(int argc, char** argv) {
     return 0;
   }
   for (const auto& wire : wires) {
+    // Fault tests kill this process after this line, in the middle of publishing.
+    if (!json) {
+      std::printf("publishing %s (%zu bytes)\n", core::ModelId(wire.owner, wire.learner, wire.version).c_str(), wire.ByteSize());
+      std::fflush(stdout);
+    }
     if (rmx::Status s = (*bus)->PublishModel(wire); !s.ok())
       return std::fprintf(stderr, "rmx-inject: %s\n", s.ToString().c_str()), 1;
     bytes += wire.ByteSize();
