@@ -65,3 +65,8 @@ if(TARGET rmx-bench)
   add_test(NAME bench_smoke COMMAND rmx-bench --smoke --domain 79 --workdir ${CMAKE_BINARY_DIR}/bench-smoke)
   set_tests_properties(bench_smoke PROPERTIES LABELS bench RUN_SERIAL TRUE TIMEOUT 300)
 endif()
+
+# Fuzz targets (libFuzzer with RMX_FUZZ; otherwise corpus replay tests).
+if(TARGET rmx_daemon)
+  add_subdirectory(fuzz)
+endif()

@@ -57,7 +57,7 @@ Result<Options> ResolveOptions(const std::vector<OptionSpec>& specs, const std::
       return Status::InvalidArgument("unknown option '" + name + "' (known: " + (known.empty() ? "none" : known) + ")");
     }
     OptionValue v = value;
-    const auto bad_type = [&] {
+    const auto bad_type = [&, &name = name] {  // clang < 16 cannot capture a structured binding implicitly
       const char* article = spec->type == OptionType::kInt ? "an " : "a ";
       return Status::InvalidArgument("option '" + name + "' must be " + article + OptionTypeName(spec->type));
     };
