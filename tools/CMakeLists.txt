@@ -52,3 +52,8 @@ foreach(dir ${repro_dirs})
     endif()
   endif()
 endforeach()
+
+# Soak: a team of daemons exchanging models and memberships for a while; memory, CPU, lost versions.
+add_executable(rmx-soak soak/main.cc)
+target_link_libraries(rmx-soak PRIVATE rmx_team rmx_core CLI11::CLI11)
+add_dependencies(rmx-soak rmxd)

@@ -163,4 +163,9 @@ std::string Team::Log(const std::string& robot) const {
   return s.size() > 4000 ? s.substr(s.size() - 4000) : s;
 }
 
+pid_t Team::Pid(const std::string& robot) const {
+  auto it = members_.find(robot);
+  return it == members_.end() ? -1 : it->second.pid;
+}
+
 }  // namespace rmx::tools

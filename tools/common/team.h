@@ -60,6 +60,8 @@ class Team {
   Json Model(const std::string& robot, const std::string& owner, const std::string& learner);
 
   std::string Log(const std::string& robot) const;
+  // The daemon's process id, or -1 when it is not running (for memory and CPU figures).
+  pid_t Pid(const std::string& robot) const;
 
  private:
   Team(int domain, std::string workdir, std::unique_ptr<net::Client> client);
