@@ -11,10 +11,35 @@ set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 
 option(RMX_WERROR "Treat warnings as errors (CI turns this on)" OFF)
 option(RMX_BUILD_TESTS "Build the unit and integration tests" ON)
+option(RMX_ASAN "Build everything with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
+option(RMX_TSAN "Build everything with ThreadSanitizer" OFF)
+option(RMX_FUZZ "Build the libFuzzer targets in tests/fuzz (needs clang: CXX=clang++ CC=clang)" OFF)
 
 add_compile_options(-Wall -Wextra)
 if(RMX_WERROR)
   add_compile_options(-Werror)
+endif()
+
+# Sanitizers instrument every target, so the libraries, rmxd and the tests are checked alike.
+# UBSan findings abort (no recovery), so a finding fails the test instead of scrolling past.
+if(RMX_ASAN AND RMX_TSAN)
+  message(FATAL_ERROR "RMX_ASAN and RMX_TSAN cannot be combined")
+endif()
+if(RMX_ASAN)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+if(RMX_TSAN)
+  add_compile_options(-fsanitize=thread -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=thread)
+endif()
+if(RMX_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "RMX_FUZZ needs clang (libFuzzer): configure with CC=clang CXX=clang++")
+  endif()
+  # Libraries get coverage instrumentation; only the fuzz executables link libFuzzer's main.
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
 endif()
 
 find_package(CycloneDDS 0.10 REQUIRED)

@@ -1,5 +1,6 @@
 #include "integration/harness.h"
 
+#include <gtest/gtest.h>
 #include <fcntl.h>
 #include <signal.h>
 #include <sys/wait.h>
@@ -39,6 +40,17 @@ std::string ReadFile(const std::string& path) {
   return os.str();
 }
 
+// Under RMX_ASAN / RMX_TSAN the children are instrumented too: a report in their output fails the test
+// that started them, even when the child itself carried on (TSan) or was killed afterwards.
+void ExpectNoSanitizerReport(const std::string& what, const std::string& output) {
+  for (const char* marker : {"ERROR: AddressSanitizer", "ERROR: LeakSanitizer", "runtime error:",
+                             "WARNING: ThreadSanitizer"}) {
+    const auto at = output.find(marker);
+    if (at != std::string::npos)
+      ADD_FAILURE() << what << ": sanitizer report:\n" << output.substr(at > 2000 ? at - 2000 : 0, 8000);
+  }
+}
+
 }  // namespace
 
 TempDir::TempDir() {
@@ -62,6 +74,7 @@ Process::~Process() {
     kill(pid_, SIGKILL);
     Wait(5);
   }
+  ExpectNoSanitizerReport("process logging to " + log_, Log());
 }
 
 void Process::Signal(int sig) {
@@ -119,6 +132,7 @@ CmdResult RunCommand(const std::vector<std::string>& argv, double timeout_s) {
   r.err = ReadFile(err_t);
   unlink(out_t);
   unlink(err_t);
+  ExpectNoSanitizerReport(argv[0], r.err);
   r.json = Json::parse(r.out, nullptr, /*allow_exceptions=*/false);
   if (r.json.is_discarded()) r.json = nullptr;
   return r;
