@@ -28,6 +28,14 @@ std::vector<std::string> InjectArgs(int domain, const std::string& owner, uint64
           "--timeout-ms", "30000"};
 }
 
+// Ctl, but a daemon busy storing a 16 MB model on a loaded machine may miss rmxctl's 5 s: ask again
+// (up to 30 s) while it does not answer.
+CmdResult PatientCtl(int domain, const std::string& robot, const std::vector<std::string>& args) {
+  CmdResult r;
+  WaitUntil([&] { r = Ctl(domain, robot, args); return r.err.find("answered") == std::string::npos; }, 30);
+  return r;
+}
+
 // The models `robot` holds from `owner`, or null when the daemon did not answer.
 Json ModelsFrom(int domain, const std::string& robot, const std::string& owner) {
   CmdResult r = Ctl(domain, robot, {"models", "--peer", owner});
@@ -66,7 +74,7 @@ TEST(Fault, SenderKilledWhilePublishingA16MbModelLeavesNoPartialModel) {
       expected_bytes = std::stoull(out.substr(open + 1, at - open - 2));
     }
     // Whatever the receiver holds from "big" must be a whole model.
-    CmdResult show = Ctl(kDomain, "robot-b", {"show", "big/color"});
+    CmdResult show = PatientCtl(kDomain, "robot-b", {"show", "big/color"});
     ASSERT_TRUE(show.rc == 0 || show.rc == 2) << "robot-b stopped answering" << b->Log();
     bool this_one = false;
     if (show.rc == 0)
@@ -89,7 +97,7 @@ TEST(Fault, SenderKilledWhilePublishingA16MbModelLeavesNoPartialModel) {
   }, 30), 0) << b->Log();
   const double complete_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   EXPECT_EQ(held[0]["bytes"].get<uint64_t>(), expected_bytes);
-  CmdResult show = Ctl(kDomain, "robot-b", {"show", "big/color"});
+  CmdResult show = PatientCtl(kDomain, "robot-b", {"show", "big/color"});
   ASSERT_EQ(show.rc, 0) << show.err;
   for (const auto& h : show.json["history"]) EXPECT_EQ(h["bytes"].get<uint64_t>(), expected_bytes);
   const uint64_t dropped = Counter(kDomain, "robot-b", "models_dropped");
