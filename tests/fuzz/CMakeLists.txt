@@ -2,7 +2,7 @@
 # Normal build: each target is linked with replay_main.cc and ctest replays tests/fuzz/corpus/<target>/.
 # RMX_FUZZ build (clang): each target is a libFuzzer binary fuzz-<target>; `cmake --build . --target fuzz`
 # runs them all in turn for FUZZ_SECONDS each and prints executions and crashes.
-set(RMX_FUZZ_KINDS property object-svm replay traversability q-reuse)
+set(RMX_FUZZ_KINDS property object-svm replay traversability q-reuse image-classifier)
 set(RMX_FUZZ_TARGETS envelope mapping config csv)
 foreach(kind ${RMX_FUZZ_KINDS})
   list(APPEND RMX_FUZZ_TARGETS payload-${kind})

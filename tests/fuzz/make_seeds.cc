@@ -9,6 +9,8 @@
 
 #include "core/cbor.h"
 #include "core/model.h"
+#include "features/image.h"
+#include <opencv2/imgproc.hpp>
 #include "fuzz/fuzz_input.h"
 #include "learn/registry.h"
 
@@ -56,6 +58,27 @@ core::Dataset Terrain(int n, uint64_t seed) {
   return d;
 }
 
+// 32x32 RGB images (the kind's default geometry, which a scratch learner validating a peer's model has):
+// a disc of one colour on grey.
+core::Dataset Images(int per, uint64_t seed) {
+  const features::ImageGeometry g{32, 32, 3};
+  std::mt19937_64 rng(seed);
+  std::uniform_int_distribution<int> grey(60, 200), radius(4, 7);
+  const std::vector<std::pair<std::string, cv::Scalar>> colours = {{"red", {0, 0, 255}}, {"green", {0, 255, 0}}, {"blue", {255, 0, 0}}};
+  core::Dataset d;
+  d.features = features::PixelNames(g);
+  d.x.resize(long(colours.size()) * per, g.size());
+  long row = 0;
+  for (const auto& [name, bgr] : colours)
+    for (int i = 0; i < per; i++, row++) {
+      features::Image img{cv::Mat(32, 32, CV_8UC3, cv::Scalar::all(grey(rng))), cv::Mat(32, 32, CV_8UC1, cv::Scalar(255))};
+      cv::circle(img.bgr, {16, 16}, 2 * radius(rng), bgr, cv::FILLED);
+      d.x.row(row) = features::ImageToRow(img, g).transpose();
+      d.labels.push_back(name);
+    }
+  return d;
+}
+
 struct KindSeed {
   std::string kind;
   std::vector<std::string> inputs;
@@ -82,6 +105,7 @@ int main(int argc, char** argv) {
         {"hidden", int64_t{4}}, {"bottleneck", int64_t{2}}},
        Terrain(20, 4)},
       {"q-reuse", {}, {{"episodes_per_train", int64_t{3}}}, {}},
+      {"image-classifier", Images(1, 1).features, {{"features", std::string("mean-hsv+gabor")}}, Images(6, 5)},
   };
   for (auto& k : kinds) {
     learn::LearnerContext ctx{"robot-a", k.kind, "", k.inputs, 1};
