@@ -230,7 +230,7 @@ Json NegotiatingRobot(const std::string& id, int domain, const std::string& stor
   return {{"robot_id", id},
           {"domain", domain},
           {"store", store},
-          {"liveliness_lease_ms", 1000},
+          {"liveliness_lease_ms", 5000},
           {"domains", {{d, hsv ? Json{"h", "s", "v"} : Json{"r", "g", "b"}}}},
           {"learners", {{{"name", "color"}, {"kind", "property"}, {"domain", d}, {"options", {{"components", hsv ? 2 : 1}}}},
                         {{"name", "objects"}, {"kind", "object-svm"}, {"inputs_from", {"color"}}}}},
