@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cassert>
+#include <cmath>
 
 namespace rmx::learn {
 
@@ -51,6 +52,29 @@ ClassificationReport Evaluate(const std::vector<std::string>& truth, const std::
     r.macro_recall /= double(with_support);
     r.macro_f1 /= double(with_support);
   }
+  return r;
+}
+
+RegressionReport EvaluateRegression(const std::vector<double>& truth, const std::vector<double>& predicted) {
+  assert(truth.size() == predicted.size());
+  RegressionReport r;
+  r.total = long(truth.size());
+  double se = 0, ae = 0;
+  for (size_t i = 0; i < truth.size(); i++) {
+    if (!std::isfinite(truth[i])) {
+      r.unlabelled++;
+      continue;
+    }
+    if (!std::isfinite(predicted[i])) {
+      r.failed++;
+      continue;
+    }
+    const double e = predicted[i] - truth[i];
+    se += e * e;
+    ae += std::abs(e);
+    r.evaluated++;
+  }
+  if (r.evaluated > 0) r.mse = se / double(r.evaluated), r.mae = ae / double(r.evaluated);
   return r;
 }
 

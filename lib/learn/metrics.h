@@ -1,4 +1,5 @@
-// Classification figures: accuracy, per-class precision / recall / F1 and the confusion matrix.
+// Classification figures: accuracy, per-class precision / recall / F1 and the confusion matrix;
+// regression figures: MSE, MAE.
 // Used by `rmxctl eval`, the merge guard and the reproduction reports.
 #pragma once
 
@@ -29,5 +30,17 @@ struct ClassificationReport {
 
 // `truth` and `predicted` have the same length; an empty prediction counts as wrong.
 ClassificationReport Evaluate(const std::vector<std::string>& truth, const std::vector<std::string>& predicted);
+
+struct RegressionReport {
+  long total = 0;      // rows given
+  long evaluated = 0;  // rows with a finite truth and a finite prediction
+  long unlabelled = 0; // rows whose truth is NaN (no label): not counted
+  long failed = 0;     // labelled rows the learner could not predict (NaN prediction): not counted
+  double mse = 0;      // mean squared error over the evaluated rows (0 when none)
+  double mae = 0;      // mean absolute error over the evaluated rows
+};
+
+// `truth` and `predicted` have the same length; NaN marks a missing truth or a failed prediction.
+RegressionReport EvaluateRegression(const std::vector<double>& truth, const std::vector<double>& predicted);
 
 }  // namespace rmx::learn

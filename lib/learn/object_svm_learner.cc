@@ -14,6 +14,7 @@
 
 #include "core/cbor.h"
 #include "learn/metrics.h"
+#include "learn/model_checks.h"
 #include "learn/registry.h"
 
 namespace rmx::learn {
@@ -73,12 +74,6 @@ const char* KernelName(SvmKernel k) { return k == SvmKernel::kLinear ? "linear" 
 const char* ModeName(SvmMergeMode m) { return m == SvmMergeMode::kTransfer ? "transfer" : "transfer+learn"; }
 
 double ResolvedGamma(const ObjectSvmOptions& o, long dims) { return o.gamma > 0 ? o.gamma : 1.0 / double(dims); }
-
-std::string Join(const std::vector<std::string>& names) {
-  std::string out = "{";
-  for (size_t i = 0; i < names.size(); i++) out += (i ? "," : "") + names[i];
-  return out + "}";
-}
 
 std::string Fixed(double v, int digits) {
   char buf[64];
@@ -372,7 +367,7 @@ Result<Translation> MakeTranslation(const std::vector<std::string>& peer, const 
   }
   if (t.mapped == 0)
     return Status::InvalidArgument("no mapped feature: mapping " + m.Id() + " maps none of the peer model's features " +
-                                   Join(peer) + " onto this learner's inputs " + Join(own));
+                                   JoinNames(peer) + " onto this learner's inputs " + JoinNames(own));
   return t;
 }
 
@@ -612,10 +607,10 @@ Status ObjectSvmLearner::Train(const core::Dataset& batch) {
   const std::vector<std::string> inputs = inputs_.empty() ? batch.features : inputs_;
   if (inputs.empty()) return Status::InvalidArgument("training batch has no features");
   if (batch.features != inputs)
-    return Status::InvalidArgument("batch features " + Join(batch.features) + " do not match the inputs " +
-                                   Join(inputs));
+    return Status::InvalidArgument("batch features " + JoinNames(batch.features) + " do not match the inputs " +
+                                   JoinNames(inputs));
   if (!CheckNames(inputs, "features").ok())
-    return Status::InvalidArgument("batch features " + Join(inputs) + " are not distinct, non-empty names");
+    return Status::InvalidArgument("batch features " + JoinNames(inputs) + " are not distinct, non-empty names");
   const long d = long(inputs.size());
 
   std::vector<long> rows;
@@ -668,7 +663,7 @@ Status ObjectSvmLearner::CheckObservation(const VectorXd& x) const {
   if (!Trained()) return Status::FailedPrecondition("object-svm learner '" + ctx_.name + "' is not trained");
   if (x.size() != long(inputs_.size()))
     return Status::InvalidArgument("observation has " + std::to_string(x.size()) + " values, expected " +
-                                   std::to_string(inputs_.size()) + " " + Join(inputs_));
+                                   std::to_string(inputs_.size()) + " " + JoinNames(inputs_));
   if (x.array().isInf().any()) return Status::InvalidArgument("observation holds an infinite value");
   if (!AnyPresent(x.data(), x.size())) return Status::InvalidArgument("observation has no present (non-NaN) value");
   return Status::Ok();
@@ -681,8 +676,8 @@ Result<std::vector<double>> ObjectSvmLearner::DecisionValues(const VectorXd& x) 
 
 Result<core::Prediction> ObjectSvmLearner::Predict(const core::Observation& obs) const {
   if (!obs.features.empty() && obs.features != inputs_)
-    return Status::InvalidArgument("observation features " + Join(obs.features) + " do not match the inputs " +
-                                   Join(inputs_));
+    return Status::InvalidArgument("observation features " + JoinNames(obs.features) + " do not match the inputs " +
+                                   JoinNames(inputs_));
   RMX_ASSIGN_OR_RETURN(std::vector<double> f, DecisionValues(obs.x));
   const size_t best = size_t(std::max_element(f.begin(), f.end()) - f.begin());
   double second = f.size() == 1 ? 0.0 : -INFINITY;
@@ -709,20 +704,15 @@ Result<core::Model> ObjectSvmLearner::Snapshot() const {
 }
 
 Status ObjectSvmLearner::Restore(const core::Model& model) {
-  if (model.kind != kObjectSvmKind)
-    return Status::Unsupported("a '" + model.kind + "' model cannot be restored into an object-svm learner");
-  if (model.schema > kObjectSvmSchema)
-    return Status::Unsupported("object-svm schema " + std::to_string(model.schema) + " is newer than this build's " +
-                               std::to_string(kObjectSvmSchema));
-  if (model.schema < 1) return Status::Corrupt("object-svm model has schema 0");
+  RMX_RETURN_IF_ERROR(CheckKindAndSchema(model, kObjectSvmKind, kObjectSvmSchema));
   auto decoded = DecodePayload(model.payload);
   if (!decoded.ok()) return decoded.status().Annotate("object-svm model");
   if (decoded->inputs != model.feature_space)
-    return Status::Corrupt("object-svm model: payload inputs " + Join(decoded->inputs) +
-                           " differ from its feature space " + Join(model.feature_space));
+    return Status::Corrupt("object-svm model: payload inputs " + JoinNames(decoded->inputs) +
+                           " differ from its feature space " + JoinNames(model.feature_space));
   if (!ctx_.inputs.empty() && decoded->inputs != ctx_.inputs)
-    return Status::InvalidArgument("object-svm model's feature space " + Join(decoded->inputs) +
-                                   " does not match this learner's inputs " + Join(ctx_.inputs));
+    return Status::InvalidArgument("object-svm model's feature space " + JoinNames(decoded->inputs) +
+                                   " does not match this learner's inputs " + JoinNames(ctx_.inputs));
   inputs_ = std::move(decoded->inputs);
   *state_ = std::move(decoded->state);
   own_ = core::Dataset();
@@ -750,8 +740,8 @@ Result<MergeReport> ObjectSvmLearner::Merge(const core::Model& peer, const core:
   auto decoded = DecodePayload(peer.payload);
   if (!decoded.ok()) return decoded.status().Annotate("peer model " + peer_id);
   if (decoded->inputs != peer.feature_space)
-    return Status::Corrupt("peer model " + peer_id + ": payload inputs " + Join(decoded->inputs) +
-                           " differ from its feature space " + Join(peer.feature_space));
+    return Status::Corrupt("peer model " + peer_id + ": payload inputs " + JoinNames(decoded->inputs) +
+                           " differ from its feature space " + JoinNames(peer.feature_space));
   RMX_ASSIGN_OR_RETURN(Translation t, MakeTranslation(decoded->inputs, inputs_, mapping));
 
   const State& theirs = decoded->state;
@@ -883,6 +873,7 @@ KindInfo ObjectSvmLearnerKind() {
       "one-vs-rest SVM object classifiers over named features (property memberships or raw dimensions), "
       "transferred through property mappings (Kira 2010, §3.1, §4.3)";
   k.schema = kObjectSvmSchema;
+  k.mapping = MappingMethod::kProperties;
   // clang-format off
   k.options = {
       {"kernel", core::OptionType::kString, std::string("rbf"),

@@ -10,6 +10,7 @@
 #include <opencv2/ml.hpp>
 
 #include "core/cbor.h"
+#include "learn/model_checks.h"
 #include "learn/registry.h"
 
 namespace rmx::learn {
@@ -49,12 +50,6 @@ constexpr double kSymmetryTolerance = 1e-9;  // relative to the largest entry
 // A full covariance in d dimensions needs d+1 points to be non-singular; EM shares points between
 // components, so each is given twice that before a property is fitted with more components.
 long MinInstancesPerComponent(long dims) { return 2 * (dims + 1); }
-
-std::string Join(const std::vector<std::string>& names) {
-  std::string out = "{";
-  for (size_t i = 0; i < names.size(); i++) out += (i ? "," : "") + names[i];
-  return out + "}";
-}
 
 // Σ' = Σ + (λ·tr(Σ)/d + floor)·I, symmetrised first (see the header).
 MatrixXd Regularise(const MatrixXd& cov, double lambda) {
@@ -253,8 +248,8 @@ Status PropertyLearner::Train(const core::Dataset& batch) {
   const std::vector<std::string>& inputs = inputs_.empty() ? batch.features : inputs_;
   if (inputs.empty()) return Status::InvalidArgument("training batch has no features");
   if (batch.features != inputs)
-    return Status::InvalidArgument("batch features " + Join(batch.features) + " do not match the inputs " +
-                                   Join(inputs));
+    return Status::InvalidArgument("batch features " + JoinNames(batch.features) + " do not match the inputs " +
+                                   JoinNames(inputs));
 
   std::vector<std::string> labels;      // first-seen order
   std::vector<std::vector<long>> rows;  // usable rows per label
@@ -303,7 +298,7 @@ Status PropertyLearner::CheckObservation(const VectorXd& x) const {
   if (!Trained()) return Status::FailedPrecondition("property learner '" + ctx_.name + "' is not trained");
   if (x.size() != long(inputs_.size()))
     return Status::InvalidArgument("observation has " + std::to_string(x.size()) + " values, expected " +
-                                   std::to_string(inputs_.size()) + " " + Join(inputs_));
+                                   std::to_string(inputs_.size()) + " " + JoinNames(inputs_));
   if (!x.allFinite()) return Status::InvalidArgument("observation holds a NaN or infinite value");
   return Status::Ok();
 }
@@ -328,8 +323,8 @@ Result<std::vector<double>> PropertyLearner::Memberships(const VectorXd& x) cons
 
 Result<core::Prediction> PropertyLearner::Predict(const core::Observation& obs) const {
   if (!obs.features.empty() && obs.features != inputs_)
-    return Status::InvalidArgument("observation features " + Join(obs.features) + " do not match the inputs " +
-                                   Join(inputs_));
+    return Status::InvalidArgument("observation features " + JoinNames(obs.features) + " do not match the inputs " +
+                                   JoinNames(inputs_));
   RMX_RETURN_IF_ERROR(CheckObservation(obs.x));
   // The winner is chosen on distances, not memberships, so that far-away points whose memberships
   // are all clamped to kMinMembership still go to the nearest property.
@@ -376,20 +371,15 @@ Result<core::Model> PropertyLearner::Snapshot() const {
 }
 
 Status PropertyLearner::Restore(const core::Model& model) {
-  if (model.kind != kPropertyKind)
-    return Status::Unsupported("a '" + model.kind + "' model cannot be restored into a property learner");
-  if (model.schema > kPropertySchema)
-    return Status::Unsupported("property schema " + std::to_string(model.schema) + " is newer than this build's " +
-                               std::to_string(kPropertySchema));
-  if (model.schema < 1) return Status::Corrupt("property model has schema 0");
+  RMX_RETURN_IF_ERROR(CheckKindAndSchema(model, kPropertyKind, kPropertySchema));
   auto decoded = DecodePayload(model.payload);
   if (!decoded.ok()) return decoded.status().Annotate("property model");
   if (decoded->inputs != model.feature_space)
-    return Status::Corrupt("property model: payload inputs " + Join(decoded->inputs) +
-                           " differ from its feature space " + Join(model.feature_space));
+    return Status::Corrupt("property model: payload inputs " + JoinNames(decoded->inputs) +
+                           " differ from its feature space " + JoinNames(model.feature_space));
   if (!ctx_.inputs.empty() && decoded->inputs != ctx_.inputs)
-    return Status::InvalidArgument("property model's feature space " + Join(decoded->inputs) +
-                                   " does not match this learner's inputs " + Join(ctx_.inputs));
+    return Status::InvalidArgument("property model's feature space " + JoinNames(decoded->inputs) +
+                                   " does not match this learner's inputs " + JoinNames(ctx_.inputs));
   inputs_ = std::move(decoded->inputs);
   regions_ = std::move(decoded->regions);
   names_.clear();

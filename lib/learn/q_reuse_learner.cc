@@ -6,6 +6,7 @@
 #include <random>
 
 #include "core/cbor.h"
+#include "learn/model_checks.h"
 #include "learn/registry.h"
 
 namespace rmx::learn {
@@ -47,12 +48,6 @@ namespace {
 //                     "q": Q of the source (which may have sources of its own)}]}
 
 constexpr long kMaxTilesLimit = 10000000;  // the "max_tiles" option's upper bound
-
-std::string Join(const std::vector<std::string>& names) {
-  std::string out = "{";
-  for (size_t i = 0; i < names.size(); i++) out += (i ? "," : "") + names[i];
-  return out + "}";
-}
 
 int IndexOf(const std::vector<std::string>& names, const std::string& name) {
   auto it = std::find(names.begin(), names.end(), name);
@@ -270,14 +265,14 @@ Status Bind(const QFunction& own, const QFunction& peer, const core::Mapping& ma
     const int p = IndexOf(action ? peer.actions : peer.state, from);
     if (p < 0)
       return Status::InvalidArgument("mapping names '" + from + "', which the peer's Q-function does not have (" +
-                                     (action ? "actions " + Join(peer.actions) : "state " + Join(peer.state)) + ")");
+                                     (action ? "actions " + JoinNames(peer.actions) : "state " + JoinNames(peer.state)) + ")");
     if (IsAction(to) != action)
       return Status::InvalidArgument("mapping pairs " + std::string(action ? "action" : "state variable") + " '" +
                                      from + "' with '" + to + "', which is not " + (action ? "an action" : "a state variable"));
     const int o = IndexOf(action ? own.actions : own.state, to);
     if (o < 0)
       return Status::InvalidArgument("mapping names '" + to + "', which this learner does not have (" +
-                                     (action ? "actions " + Join(own.actions) : "state " + Join(own.state)) + ")");
+                                     (action ? "actions " + JoinNames(own.actions) : "state " + JoinNames(own.state)) + ")");
     if (!action) {
       state_from[size_t(p)] = o;
     } else {
@@ -300,7 +295,7 @@ Status Bind(const QFunction& own, const QFunction& peer, const core::Mapping& ma
   for (size_t i = 0; i < peer.state.size(); i++)
     if (state_from[i] < 0)
       return Status::InvalidArgument("peer state variable '" + peer.state[i] +
-                                     "' has no counterpart in this learner's state " + Join(own.state));
+                                     "' has no counterpart in this learner's state " + JoinNames(own.state));
   out->state_from = std::move(state_from);
   out->action_to = std::move(action_to);
   return Status::Ok();
@@ -363,8 +358,8 @@ Status QReuseLearner::CheckInputs(const std::vector<std::string>& state,
   std::vector<std::string> all = state;
   all.insert(all.end(), actions.begin(), actions.end());
   if (ctx_.inputs == all) return Status::Ok();
-  return Status::InvalidArgument("learner " + ctx_.name + ": inputs " + Join(ctx_.inputs) +
-                                 " are not the state variables " + Join(state) + " (or those and the actions)");
+  return Status::InvalidArgument("learner " + ctx_.name + ": inputs " + JoinNames(ctx_.inputs) +
+                                 " are not the state variables " + JoinNames(state) + " (or those and the actions)");
 }
 
 double QReuseLearner::RunEpisode() {
@@ -435,11 +430,11 @@ VectorXd QReuseLearner::ActionValues(const VectorXd& s) const {
 Result<core::Prediction> QReuseLearner::Predict(const core::Observation& obs) const {
   if (!Trained()) return Status::FailedPrecondition("q-reuse learner '" + ctx_.name + "' has neither trained nor merged");
   if (!obs.features.empty() && obs.features != q_->state)
-    return Status::InvalidArgument("observation features " + Join(obs.features) + " are not the state variables " +
-                                   Join(q_->state));
+    return Status::InvalidArgument("observation features " + JoinNames(obs.features) + " are not the state variables " +
+                                   JoinNames(q_->state));
   if (obs.x.size() != long(q_->state.size()))
     return Status::InvalidArgument("observation has " + std::to_string(obs.x.size()) + " values, expected " +
-                                   std::to_string(q_->state.size()) + " " + Join(q_->state));
+                                   std::to_string(q_->state.size()) + " " + JoinNames(q_->state));
   if (!obs.x.allFinite()) return Status::InvalidArgument("observation holds a NaN or infinite value");
   const VectorXd q = Values(*q_, obs.x);
   long best = 0;
@@ -483,12 +478,7 @@ struct DecodedModel {
 // restore must be of a task this build knows (it will act in it); a source needs only its names and
 // weights.
 Result<DecodedModel> DecodeModel(const core::Model& model, long min_capacity, bool need_task) {
-  if (model.kind != kQReuseKind)
-    return Status::Unsupported("a '" + model.kind + "' model is not a q-reuse model");
-  if (model.schema > kQReuseSchema)
-    return Status::Unsupported("q-reuse schema " + std::to_string(model.schema) + " is newer than this build's " +
-                               std::to_string(kQReuseSchema));
-  if (model.schema < 1) return Status::Corrupt("q-reuse model has schema 0");
+  RMX_RETURN_IF_ERROR(CheckKindAndSchema(model, kQReuseKind, kQReuseSchema));
   const auto corrupt = [](const Status& s) { return s.Annotate("q-reuse model"); };
   auto j = core::FromCbor(model.payload);
   if (!j.ok()) return corrupt(j.status());
@@ -521,8 +511,8 @@ Result<DecodedModel> DecodeModel(const core::Model& model, long min_capacity, bo
   std::vector<std::string> features = d.q->state;
   features.insert(features.end(), d.q->actions.begin(), d.q->actions.end());
   if (features != model.feature_space)
-    return Status::Corrupt("q-reuse model: payload names " + Join(features) + " differ from its feature space " +
-                           Join(model.feature_space));
+    return Status::Corrupt("q-reuse model: payload names " + JoinNames(features) + " differ from its feature space " +
+                           JoinNames(model.feature_space));
   if (!need_task) return d;
   auto task = sim::ArmTaskByName(d.q->task);
   if (!task.ok()) return Status::Unsupported("q-reuse model: " + task.status().message());
@@ -626,6 +616,8 @@ KindInfo QReuseLearnerKind() {
   k.kind = std::string(kQReuseKind);
   k.description = "Sarsa(λ) over a CMAC acting in its own arm task; reuses peers' Q-functions (Barrett 2010)";
   k.schema = kQReuseSchema;
+  k.task = Task::kControl;
+  k.mapping = MappingMethod::kNames;
   // clang-format off
   k.options = {
       {"task", core::OptionType::kString, d.task,

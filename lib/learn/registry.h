@@ -13,10 +13,28 @@
 
 namespace rmx::learn {
 
+// What a kind's Predict answers: a class (Evaluate reports accuracy, precision, recall), a value
+// whose label is a decimal number (Evaluate reports MSE), or nothing to evaluate on rows (a policy
+// learning by acting).
+enum class Task { kClassification, kRegression, kControl };
+
+// How two robots agree the core::Mapping a kind's Merge consumes (daemon/negotiator.cc):
+//   kNone        merges under the identity (or by_name) mapping only
+//   kProperties  paired property memberships of shared observations (Kira 2010, eq. 2) -> pairs
+//   kKappa       paired certainty scores of shared observations (traversability, eq. 1-2) -> scalars
+//                kappa, theta; Predict must then report scores "own_cost" and "own_a" (a: lower is
+//                more certain), which the daemon publishes as rmx/Certainty (certainty u = -a), and the
+//                learner's options must include "theta"
+//   kNames       the variables and actions both robots declare (their feature spaces), equal names
+//                corresponding unless the learner's config says otherwise (Q-value reuse's chi) -> pairs
+enum class MappingMethod { kNone, kProperties, kKappa, kNames };
+
 struct KindInfo {
   std::string kind;
   std::string description;
   uint32_t schema = 1;                        // newest payload schema this build writes and reads
+  Task task = Task::kClassification;
+  MappingMethod mapping = MappingMethod::kNone;
   std::vector<core::OptionSpec> options;
   std::function<std::unique_ptr<Learner>(const LearnerContext&, const core::Options&)> create;
 };

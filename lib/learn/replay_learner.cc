@@ -9,6 +9,7 @@
 
 #include "core/cbor.h"
 #include "learn/mlp.h"
+#include "learn/model_checks.h"
 #include "learn/registry.h"
 
 namespace rmx::learn {
@@ -73,12 +74,6 @@ namespace {
 constexpr int kMaxHiddenLayers = 16;
 constexpr uint64_t kUpdateSalt = 0x5550444154450000ull;   // "UPDATE"
 constexpr uint64_t kExtractSalt = 0x4558545241435400ull;  // "EXTRACT"
-
-std::string Join(const std::vector<std::string>& names) {
-  std::string out = "{";
-  for (size_t i = 0; i < names.size(); i++) out += (i ? "," : "") + names[i];
-  return out + "}";
-}
 
 // splitmix64: decorrelates the seeds of successive operations.
 uint64_t Mix(uint64_t a, uint64_t b) {
@@ -249,7 +244,7 @@ Result<Decoded> DecodePayload(const core::Bytes& payload) {
     for (const auto& other : d.classes)
       if (other.name == rc.name) return Status::Corrupt("class '" + rc.name + "' appears twice");
     if (!d.labels.empty() && std::find(d.labels.begin(), d.labels.end(), rc.name) == d.labels.end())
-      return Status::Corrupt("class '" + rc.name + "' is not one of its declared labels " + Join(d.labels));
+      return Status::Corrupt("class '" + rc.name + "' is not one of its declared labels " + JoinNames(d.labels));
     d.classes.push_back(std::move(rc));
   }
   return d;
@@ -315,13 +310,13 @@ Status ReplayLearner::Update(const core::Dataset& data) {
   if (data.empty()) return Status::InvalidArgument("UPDATE needs at least one new sample");
   const std::vector<std::string>& inputs = inputs_.empty() ? data.features : inputs_;
   if (data.features != inputs)
-    return Status::InvalidArgument("features " + Join(data.features) + " do not match the inputs " + Join(inputs));
+    return Status::InvalidArgument("features " + JoinNames(data.features) + " do not match the inputs " + JoinNames(inputs));
   for (long i = 0; i < data.size(); i++) {
     const std::string& label = data.labels[size_t(i)];
     if (label.empty() || !data.x.row(i).allFinite())
       return Status::InvalidArgument("row " + std::to_string(i) + " is unlabelled or holds a NaN");
     if (!options_.labels.empty() && std::find(options_.labels.begin(), options_.labels.end(), label) == options_.labels.end())
-      return Status::InvalidArgument("label '" + label + "' is not one of the declared labels " + Join(options_.labels));
+      return Status::InvalidArgument("label '" + label + "' is not one of the declared labels " + JoinNames(options_.labels));
   }
   const long dims = long(inputs.size());
   Rng rng(Mix(ctx_.seed ^ kUpdateSalt, updates_));
@@ -401,8 +396,8 @@ Status ReplayLearner::Train(const core::Dataset& batch) {
   const std::vector<std::string>& inputs = inputs_.empty() ? batch.features : inputs_;
   if (inputs.empty()) return Status::InvalidArgument("training batch has no features");
   if (batch.features != inputs)
-    return Status::InvalidArgument("batch features " + Join(batch.features) + " do not match the inputs " +
-                                   Join(inputs));
+    return Status::InvalidArgument("batch features " + JoinNames(batch.features) + " do not match the inputs " +
+                                   JoinNames(inputs));
   std::vector<long> usable;
   for (long i = 0; i < batch.size(); i++) {
     const std::string& label = batch.labels[size_t(i)];
@@ -440,11 +435,11 @@ core::Dataset ReplayLearner::Extract(uint64_t seed) const {
 Status ReplayLearner::CheckObservation(const core::Observation& obs) const {
   if (!Trained()) return Status::FailedPrecondition("replay learner '" + ctx_.name + "' is not trained");
   if (!obs.features.empty() && obs.features != inputs_)
-    return Status::InvalidArgument("observation features " + Join(obs.features) + " do not match the inputs " +
-                                   Join(inputs_));
+    return Status::InvalidArgument("observation features " + JoinNames(obs.features) + " do not match the inputs " +
+                                   JoinNames(inputs_));
   if (obs.x.size() != long(inputs_.size()))
     return Status::InvalidArgument("observation has " + std::to_string(obs.x.size()) + " values, expected " +
-                                   std::to_string(inputs_.size()) + " " + Join(inputs_));
+                                   std::to_string(inputs_.size()) + " " + JoinNames(inputs_));
   if (!obs.x.allFinite()) return Status::InvalidArgument("observation holds a NaN or infinite value");
   return Status::Ok();
 }
@@ -484,23 +479,18 @@ Result<core::Model> ReplayLearner::Snapshot() const {
 }
 
 Status ReplayLearner::Restore(const core::Model& model) {
-  if (model.kind != kReplayKind)
-    return Status::Unsupported("a '" + model.kind + "' model cannot be restored into a replay learner");
-  if (model.schema > kReplaySchema)
-    return Status::Unsupported("replay schema " + std::to_string(model.schema) + " is newer than this build's " +
-                               std::to_string(kReplaySchema));
-  if (model.schema < 1) return Status::Corrupt("replay model has schema 0");
+  RMX_RETURN_IF_ERROR(CheckKindAndSchema(model, kReplayKind, kReplaySchema));
   auto decoded = DecodePayload(model.payload);
   if (!decoded.ok()) return decoded.status().Annotate("replay model");
   if (decoded->inputs != model.feature_space)
-    return Status::Corrupt("replay model: payload inputs " + Join(decoded->inputs) + " differ from its feature space " +
-                           Join(model.feature_space));
+    return Status::Corrupt("replay model: payload inputs " + JoinNames(decoded->inputs) + " differ from its feature space " +
+                           JoinNames(model.feature_space));
   if (!ctx_.inputs.empty() && decoded->inputs != ctx_.inputs)
-    return Status::InvalidArgument("replay model's feature space " + Join(decoded->inputs) +
-                                   " does not match this learner's inputs " + Join(ctx_.inputs));
+    return Status::InvalidArgument("replay model's feature space " + JoinNames(decoded->inputs) +
+                                   " does not match this learner's inputs " + JoinNames(ctx_.inputs));
   if (!options_.labels.empty() && !decoded->labels.empty() && !SameSet(decoded->labels, options_.labels))
-    return Status::InvalidArgument("replay model declares labels " + Join(decoded->labels) + ", this learner " +
-                                   Join(options_.labels));
+    return Status::InvalidArgument("replay model declares labels " + JoinNames(decoded->labels) + ", this learner " +
+                                   JoinNames(options_.labels));
   if (options_.labels.empty()) options_.labels = decoded->labels;
   inputs_ = std::move(decoded->inputs);
   classes_ = std::move(decoded->classes);
@@ -522,18 +512,18 @@ Result<MergeReport> ReplayLearner::Merge(const core::Model& peer, const core::Ma
   source.options_.labels.clear();  // the peer's own declaration, from its payload
   RMX_RETURN_IF_ERROR(source.Restore(peer).Annotate("peer model " + id));
   if (!inputs_.empty() && source.inputs_ != inputs_)
-    return Status::InvalidArgument("peer model " + id + " is in the feature space " + Join(source.inputs_) +
-                                   ", this learner in " + Join(inputs_));
+    return Status::InvalidArgument("peer model " + id + " is in the feature space " + JoinNames(source.inputs_) +
+                                   ", this learner in " + JoinNames(inputs_));
   const std::vector<std::string>& peer_labels = source.options_.labels;
   if (!options_.labels.empty() && !peer_labels.empty() && !SameSet(peer_labels, options_.labels))
-    return Status::InvalidArgument("peer model " + id + " declares labels " + Join(peer_labels) + ", this learner " +
-                                   Join(options_.labels));
+    return Status::InvalidArgument("peer model " + id + " declares labels " + JoinNames(peer_labels) + ", this learner " +
+                                   JoinNames(options_.labels));
   std::vector<std::string> own = options_.labels;
   for (const auto& c : classes_) own.push_back(c.name);
   for (const auto& c : source.classes_) {
     if (!options_.labels.empty() && std::find(options_.labels.begin(), options_.labels.end(), c.name) == options_.labels.end())
       return Status::InvalidArgument("peer model " + id + " has the label '" + c.name + "', not one of " +
-                                     Join(options_.labels));
+                                     JoinNames(options_.labels));
     for (const auto& o : own)
       if (o != c.name && Fold(o) == Fold(c.name))
         return Status::InvalidArgument("peer model " + id + " has the label '" + c.name + "' where this learner has '" +
@@ -569,7 +559,7 @@ Result<MergeReport> ReplayLearner::Merge(const core::Model& peer, const core::Ma
   report.provenance = std::move(p);
   report.summary = "UPDATE(EXTRACT(" + id + ")): " + std::to_string(extracted.size()) + " extracted, " +
                    std::to_string(replayed) + " replayed, " + std::to_string(deleted) + " deleted within epsilon" +
-                   (trace_.dropped.empty() ? "" : ", dropped " + Join(trace_.dropped));
+                   (trace_.dropped.empty() ? "" : ", dropped " + JoinNames(trace_.dropped));
   return report;
 }
 

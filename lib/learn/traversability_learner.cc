@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "core/cbor.h"
+#include "learn/model_checks.h"
 #include "learn/registry.h"
 #include "learn/small_cnn.h"
 
@@ -62,7 +63,7 @@ uint64_t Mix(uint64_t seed, uint64_t stream) {
   return x ^ (x >> 31);
 }
 
-std::string Join(const std::vector<std::string>& names) {
+std::string JoinNames(const std::vector<std::string>& names) {
   if (names.size() > 4)
     return "{" + names.front() + ",...," + names.back() + "} (" + std::to_string(names.size()) + ")";
   std::string out = "{";
@@ -233,14 +234,6 @@ Result<Decoded> DecodePayload(const core::Bytes& payload) {
   return d;
 }
 
-Status CheckSchema(const core::Model& model) {
-  if (model.schema > kTraversabilitySchema)
-    return Status::Unsupported("traversability schema " + std::to_string(model.schema) +
-                               " is newer than this build's " + std::to_string(kTraversabilitySchema));
-  if (model.schema < 1) return Status::Corrupt("traversability model has schema 0");
-  return Status::Ok();
-}
-
 }  // namespace
 
 CostSelection SelectCost(SelectionRule rule, const TerrainAssessment& student, const TerrainAssessment& teacher,
@@ -286,8 +279,8 @@ Status TraversabilityLearner::Train(const core::Dataset& batch) {
     return Status::InvalidArgument("a traversability learner takes " + std::to_string(kTraversabilityInputs) +
                                    " elevations (one 8x8 segment), got " + std::to_string(inputs.size()) + " inputs");
   if (batch.features != inputs)
-    return Status::InvalidArgument("batch features " + Join(batch.features) + " do not match the inputs " +
-                                   Join(inputs));
+    return Status::InvalidArgument("batch features " + JoinNames(batch.features) + " do not match the inputs " +
+                                   JoinNames(inputs));
 
   std::vector<long> rows;
   std::vector<double> costs;
@@ -373,8 +366,8 @@ double TraversabilityLearner::merged_theta() const { return teacher_ ? teacher_-
 
 Result<core::Prediction> TraversabilityLearner::Predict(const core::Observation& obs) const {
   if (!obs.features.empty() && obs.features != inputs_)
-    return Status::InvalidArgument("observation features " + Join(obs.features) + " do not match the inputs " +
-                                   Join(inputs_));
+    return Status::InvalidArgument("observation features " + JoinNames(obs.features) + " do not match the inputs " +
+                                   JoinNames(inputs_));
   RMX_ASSIGN_OR_RETURN(TerrainAssessment own, AssessOwn(obs.x));
   core::Prediction p;
   CostSelection pick{false, own.cost, own.a};
@@ -421,17 +414,15 @@ Result<core::Model> TraversabilityLearner::Snapshot() const {
 }
 
 Status TraversabilityLearner::Restore(const core::Model& model) {
-  if (model.kind != kTraversabilityKind)
-    return Status::Unsupported("a '" + model.kind + "' model cannot be restored into a traversability learner");
-  RMX_RETURN_IF_ERROR(CheckSchema(model));
+  RMX_RETURN_IF_ERROR(CheckKindAndSchema(model, kTraversabilityKind, kTraversabilitySchema));
   auto decoded = DecodePayload(model.payload);
   if (!decoded.ok()) return decoded.status().Annotate("traversability model");
   if (decoded->inputs != model.feature_space)
-    return Status::Corrupt("traversability model: payload inputs " + Join(decoded->inputs) +
-                           " differ from its feature space " + Join(model.feature_space));
+    return Status::Corrupt("traversability model: payload inputs " + JoinNames(decoded->inputs) +
+                           " differ from its feature space " + JoinNames(model.feature_space));
   if (!ctx_.inputs.empty() && decoded->inputs != ctx_.inputs)
-    return Status::InvalidArgument("traversability model's feature space " + Join(decoded->inputs) +
-                                   " does not match this learner's inputs " + Join(ctx_.inputs));
+    return Status::InvalidArgument("traversability model's feature space " + JoinNames(decoded->inputs) +
+                                   " does not match this learner's inputs " + JoinNames(ctx_.inputs));
   inputs_ = std::move(decoded->inputs);
   own_ = std::move(decoded->own);
   teacher_ = std::move(decoded->teacher);
@@ -453,14 +444,14 @@ Result<MergeReport> TraversabilityLearner::Merge(const core::Model& peer, const 
   const double theta = tit == mapping.scalars.end() ? options_.theta : tit->second;
   if (!std::isfinite(kappa) || !std::isfinite(theta))
     return Status::InvalidArgument("the mapping's kappa or theta is not finite");
-  RMX_RETURN_IF_ERROR(CheckSchema(peer));
+  RMX_RETURN_IF_ERROR(CheckKindAndSchema(peer, kTraversabilityKind, kTraversabilitySchema));
   auto decoded = DecodePayload(peer.payload);
   if (!decoded.ok()) return decoded.status().Annotate("peer model " + peer_id);
   if (decoded->inputs != peer.feature_space)
     return Status::Corrupt("peer model " + peer_id + ": payload inputs differ from its feature space");
   if (!inputs_.empty() && decoded->inputs != inputs_)
-    return Status::InvalidArgument("peer model " + peer_id + " has features " + Join(decoded->inputs) +
-                                   ", this learner " + Join(inputs_));
+    return Status::InvalidArgument("peer model " + peer_id + " has features " + JoinNames(decoded->inputs) +
+                                   ", this learner " + JoinNames(inputs_));
 
   MergeReport report;
   report.provenance = provenance_;
@@ -512,6 +503,8 @@ KindInfo TraversabilityLearnerKind() {
       "terrain cost from an 8x8 elevation segment with an autoencoder certainty, merged through a cost "
       "relation kappa (traversability transfer, eq. 1-3)";
   k.schema = kTraversabilitySchema;
+  k.task = Task::kRegression;
+  k.mapping = MappingMethod::kKappa;
   // clang-format off
   k.options = {
       {"regressor_epochs", core::OptionType::kInt, int64_t{d.regressor_epochs},
