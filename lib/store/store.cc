@@ -4,6 +4,7 @@
 #include <sqlite3.h>
 
 #include <chrono>
+#include <cmath>
 #include <cstring>
 #include <functional>
 #include <utility>
@@ -16,7 +17,9 @@ namespace {
 // 'rmx1' in PRAGMA application_id marks a file as ours, so that a foreign SQLite database is refused
 // instead of silently gaining our tables. user_version is the schema version for future migrations.
 constexpr int32_t kApplicationId = 0x726d7831;
-constexpr int kSchemaVersion = 1;
+// 1: models, datasets, peers, mappings, meta, contexts. 2: + certainties (opening a version-1 store
+// adds the table; nothing else changes).
+constexpr int kSchemaVersion = 2;
 constexpr int kBusyTimeoutMs = 5000;
 
 constexpr const char* kSchema = R"sql(
@@ -42,8 +45,19 @@ CREATE TABLE IF NOT EXISTS contexts(
   robot TEXT NOT NULL, context_id TEXT NOT NULL, seq INTEGER NOT NULL, stamp_ms INTEGER NOT NULL,
   body BLOB NOT NULL, PRIMARY KEY(robot, context_id));
 CREATE INDEX IF NOT EXISTS contexts_by_seq ON contexts(robot, seq);
+CREATE TABLE IF NOT EXISTS certainties(
+  robot TEXT NOT NULL, learner TEXT NOT NULL, context_id TEXT NOT NULL, seq INTEGER NOT NULL,
+  stamp_ms INTEGER NOT NULL, prediction REAL NOT NULL, certainty REAL NOT NULL,
+  PRIMARY KEY(robot, learner, context_id));
+CREATE INDEX IF NOT EXISTS certainties_by_seq ON certainties(robot, seq);
 )sql";
-constexpr const char* kTables[] = {"models", "dataset_features", "datasets", "peers", "mappings", "meta", "contexts"};
+// Every table and the schema version that introduced it.
+struct Table {
+  const char* name;
+  int since;
+};
+constexpr Table kTables[] = {{"models", 1},   {"dataset_features", 1}, {"datasets", 1},   {"peers", 1},
+                             {"mappings", 1}, {"meta", 1},             {"contexts", 1},   {"certainties", 2}};
 
 constexpr const char* kModelColumns =
     "owner, learner, kind, version, schema, checksum, meta, payload, own, status, stored_at_ms";
@@ -112,6 +126,7 @@ class Stmt {
   int ExtendedError() const { return sqlite3_extended_errcode(db_); }
 
   int64_t Int(int col) const { return sqlite3_column_int64(stmt_, col); }
+  double Real(int col) const { return sqlite3_column_double(stmt_, col); }
   bool IsNull(int col) const { return sqlite3_column_type(stmt_, col) == SQLITE_NULL; }
   std::string Text(int col) const {
     const auto* p = reinterpret_cast<const char*>(sqlite3_column_text(stmt_, col));
@@ -145,6 +160,7 @@ class Stmt {
   void BindOne(int i, uint64_t v) { BindOne(i, int64_t(v)); }
   void BindOne(int i, uint32_t v) { BindOne(i, int64_t(v)); }
   void BindOne(int i, bool v) { BindOne(i, int64_t(v)); }
+  void BindOne(int i, double v) { Check(sqlite3_bind_double(stmt_, i, v)); }
 
   sqlite3* db_;
   sqlite3_stmt* stmt_ = nullptr;
@@ -172,8 +188,9 @@ Status InTransaction(sqlite3* db, const std::function<Status()>& body) {
 Result<int64_t> PragmaInt(sqlite3* db, const char* sql) { return Stmt(db, sql).Scalar(); }
 
 // Rejects files that are not SQLite, are damaged, or belong to another application. Reads only, so
-// a file that is refused is left exactly as it was. Returns true when the database is still empty.
-Result<bool> CheckExisting(sqlite3* db) {
+// a file that is refused is left exactly as it was. Returns the file's schema version, 0 when the
+// database is still empty.
+Result<int64_t> CheckExisting(sqlite3* db) {
   {
     Stmt st(db, "PRAGMA quick_check");
     std::string problems;
@@ -188,24 +205,26 @@ Result<bool> CheckExisting(sqlite3* db) {
   RMX_ASSIGN_OR_RETURN(int64_t app_id, PragmaInt(db, "PRAGMA application_id"));
   RMX_ASSIGN_OR_RETURN(int64_t version, PragmaInt(db, "PRAGMA user_version"));
   RMX_ASSIGN_OR_RETURN(int64_t objects, PragmaInt(db, "SELECT count(*) FROM sqlite_master"));
-  if (app_id == 0 && version == 0 && objects == 0) return true;
+  if (app_id == 0 && version == 0 && objects == 0) return 0;
   if (app_id != kApplicationId) return Status::Corrupt("not an rmx store (a SQLite database of another application)");
   if (version > kSchemaVersion)
     return Status::Unsupported("store schema " + std::to_string(version) + " is newer than this build's " +
                                std::to_string(kSchemaVersion));
-  for (const char* table : kTables) {
+  if (version < 1) return Status::Corrupt("rmx store without a schema version");
+  for (const Table& table : kTables) {
+    if (table.since > version) continue;
     Stmt st(db, "SELECT 1 FROM sqlite_master WHERE type = 'table' AND name = ?1");
-    RMX_ASSIGN_OR_RETURN(bool found, st.Bind(table).Step());
-    if (!found) return Status::Corrupt(std::string("rmx store lacks table '") + table + "'");
+    RMX_ASSIGN_OR_RETURN(bool found, st.Bind(table.name).Step());
+    if (!found) return Status::Corrupt(std::string("rmx store lacks table '") + table.name + "'");
   }
-  return false;
+  return version;
 }
 
 // Checks the file, then sets the per-connection pragmas and creates the schema in an empty file.
 Status Prepare(sqlite3* db) {
   sqlite3_extended_result_codes(db, 1);
   sqlite3_busy_timeout(db, kBusyTimeoutMs);
-  RMX_ASSIGN_OR_RETURN(bool fresh, CheckExisting(db));
+  RMX_ASSIGN_OR_RETURN(int64_t version, CheckExisting(db));
   // WAL + synchronous=FULL: each COMMIT is durable once it returns, and a torn write is never seen
   // after a crash. journal_mode reports the mode it ended in; anything but WAL means it was refused.
   {
@@ -218,7 +237,9 @@ Status Prepare(sqlite3* db) {
   // it gain the empty table, and older builds ignore it.
   RMX_RETURN_IF_ERROR(Exec(db, "CREATE TABLE IF NOT EXISTS chunks(digest TEXT PRIMARY KEY, data BLOB NOT NULL, "
                                "stored_at_ms INTEGER NOT NULL)"));
-  if (!fresh) return Status::Ok();
+  if (version == kSchemaVersion) return Status::Ok();
+  // A fresh file gets every table; an older store the ones added since (kSchema only creates what
+  // is missing).
   return InTransaction(db, [&] {
     RMX_RETURN_IF_ERROR(Exec(db, kSchema));
     // Pragmas cannot take bound parameters; these are compile-time constants.
@@ -726,6 +747,47 @@ std::vector<ContextRecord> Store::Contexts(const std::string& robot) const {
 long Store::ContextCount(const std::string& robot) const {
   std::lock_guard<std::mutex> lock(mu_);
   auto n = Stmt(db_, "SELECT count(*) FROM contexts WHERE robot = ?1").Bind(robot).Scalar();
+  return n.ok() ? long(*n) : 0;
+}
+
+// ---- shared-context certainty scores ---------------------------------------------------------
+
+Status Store::PutCertainty(const CertaintyRecord& c, long keep_per_robot) {
+  if (!std::isfinite(c.prediction) || !std::isfinite(c.certainty))
+    return Status::InvalidArgument("certainty record holds a non-finite number");
+  std::lock_guard<std::mutex> lock(mu_);
+  return InTransaction(db_, [&] {
+    RMX_ASSIGN_OR_RETURN(int64_t seq, Stmt(db_, "SELECT coalesce(max(seq), 0) + 1 FROM certainties WHERE robot = ?1").Bind(c.robot).Scalar());
+    RMX_RETURN_IF_ERROR(Stmt(db_, "INSERT INTO certainties(robot, learner, context_id, seq, stamp_ms, prediction, certainty) "
+                                  "VALUES(?1, ?2, ?3, ?4, ?5, ?6, ?7) ON CONFLICT(robot, learner, context_id) DO UPDATE SET "
+                                  "seq = excluded.seq, stamp_ms = excluded.stamp_ms, prediction = excluded.prediction, "
+                                  "certainty = excluded.certainty")
+                            .Bind(c.robot, c.learner, c.context_id, seq, c.stamp_ms, c.prediction, c.certainty)
+                            .Run());
+    return Stmt(db_, "DELETE FROM certainties WHERE robot = ?1 AND seq <= ?2").Bind(c.robot, seq - int64_t(keep_per_robot)).Run();
+  }).Annotate("put certainty " + c.robot + "/" + c.learner + "/" + c.context_id);
+}
+
+std::vector<CertaintyRecord> Store::Certainties(const std::string& robot) const {
+  std::lock_guard<std::mutex> lock(mu_);
+  std::vector<CertaintyRecord> out;
+  Stmt st(db_, "SELECT learner, context_id, stamp_ms, prediction, certainty FROM certainties WHERE robot = ?1 ORDER BY seq");
+  st.Bind(robot);
+  for (;;) {
+    auto row = st.Step();
+    if (!row.ok()) {
+      spdlog::error("store: certainties of {}: {}", robot, row.status().ToString());
+      break;
+    }
+    if (!*row) break;
+    out.push_back({robot, st.Text(0), st.Text(1), st.Int(2), st.Real(3), st.Real(4)});
+  }
+  return out;
+}
+
+long Store::CertaintyCount(const std::string& robot) const {
+  std::lock_guard<std::mutex> lock(mu_);
+  auto n = Stmt(db_, "SELECT count(*) FROM certainties WHERE robot = ?1").Bind(robot).Scalar();
   return n.ok() ? long(*n) : 0;
 }
 

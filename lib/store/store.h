@@ -47,6 +47,17 @@ struct ContextRecord {
   std::vector<double> values;      // memberships in (0, 1]; NaN = missing
 };
 
+// One robot's certainty score for one shared-context observation, from one of its learners
+// (rmx/Certainty): what the learner predicted and how certain it is (higher = more certain).
+struct CertaintyRecord {
+  std::string robot;
+  std::string learner;
+  std::string context_id;
+  int64_t stamp_ms = 0;
+  double prediction = 0;
+  double certainty = 0;
+};
+
 class Store {
  public:
   // Opens or creates the database at `path` (its directory must exist). kIo with SQLite's message
@@ -114,6 +125,14 @@ class Store {
   Status PutChunks(const std::vector<std::pair<std::string, core::Bytes>>& chunks);
   std::optional<core::Bytes> GetChunk(const std::string& digest) const;
   bool HasChunk(const std::string& digest) const;
+
+  // --- shared-context certainty scores ---------------------------------------------------------
+  // Stores (or replaces) one score; keeps only the newest `keep_per_robot` of that robot.
+  // kInvalidArgument for a non-finite prediction or certainty.
+  Status PutCertainty(const CertaintyRecord& record, long keep_per_robot);
+  // All stored scores of `robot` (every learner), oldest first.
+  std::vector<CertaintyRecord> Certainties(const std::string& robot) const;
+  long CertaintyCount(const std::string& robot) const;
 
   // --- key/value for small daemon state (counters that must survive restarts) -------------------
   Status PutMeta(const std::string& key, const std::string& value);

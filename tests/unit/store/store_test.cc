@@ -460,6 +460,80 @@ TEST_F(StoreTest, NewerSchemaIsUnsupported) {
   EXPECT_EQ(Store::Open(Path()).status().code(), Code::kUnsupported);
 }
 
+TEST_F(StoreTest, VersionOneStoreGainsTheCertaintyTableAndKeepsItsRecords) {
+  {
+    auto st = OpenOrDie(Path());
+    ASSERT_TRUE(st->PutModel(MakeWire("robot-a", "color", 1), true, "trained").ok());
+  }
+  // What a store written by schema 1 looks like: no certainties table.
+  ASSERT_EQ(RawSql(Path(), "DROP TABLE certainties; PRAGMA user_version = 1"), "");
+  {
+    auto st = OpenOrDie(Path());
+    ASSERT_TRUE(st);
+    EXPECT_TRUE(st->GetModel("robot-a", "color", 1).ok());
+    EXPECT_TRUE(st->PutCertainty({"robot-a", "cost", "hall/1", 5, 1.5, -2.0}, 100).ok());
+  }
+  EXPECT_EQ(RawSql(Path(), "PRAGMA user_version"), "2");
+  EXPECT_EQ(RawSql(Path(), "SELECT count(*) FROM certainties"), "1");
+}
+
+TEST_F(StoreTest, VersionTwoStoreWithoutTheCertaintyTableIsCorrupt) {
+  ASSERT_TRUE(OpenOrDie(Path()));
+  ASSERT_EQ(RawSql(Path(), "DROP TABLE certainties"), "");
+  auto s = Store::Open(Path());
+  EXPECT_EQ(s.status().code(), Code::kCorrupt);
+  EXPECT_NE(s.status().message().find("certainties"), std::string::npos) << s.status().ToString();
+}
+
+// --- shared context -----------------------------------------------------------------------------
+
+TEST_F(StoreTest, CertaintiesUpsertPerLearnerAndContextAndKeepTheNewest) {
+  auto st = OpenOrDie(Path());
+  ASSERT_TRUE(st->PutCertainty({"robot-b", "cost", "hall/1", 10, 3.0, -1.0}, 3).ok());
+  ASSERT_TRUE(st->PutCertainty({"robot-b", "cost2", "hall/1", 11, 4.0, -2.0}, 3).ok());  // another learner
+  ASSERT_TRUE(st->PutCertainty({"robot-b", "cost", "hall/1", 12, 3.5, -1.5}, 3).ok());   // replaces the first
+  ASSERT_TRUE(st->PutCertainty({"robot-c", "cost", "hall/1", 13, 9.0, 2.0}, 3).ok());    // another robot
+  auto b = st->Certainties("robot-b");
+  ASSERT_EQ(b.size(), 2u);
+  EXPECT_EQ(b[0].learner, "cost2");
+  EXPECT_EQ(b[1].learner, "cost");
+  EXPECT_DOUBLE_EQ(b[1].prediction, 3.5);
+  EXPECT_DOUBLE_EQ(b[1].certainty, -1.5);
+  EXPECT_EQ(b[1].stamp_ms, 12);
+  // Bounded per robot: the oldest go first.
+  ASSERT_TRUE(st->PutCertainty({"robot-b", "cost", "hall/2", 14, 1.0, 0.0}, 3).ok());
+  ASSERT_TRUE(st->PutCertainty({"robot-b", "cost", "hall/3", 15, 1.0, 0.0}, 3).ok());
+  b = st->Certainties("robot-b");
+  ASSERT_EQ(b.size(), 3u);
+  EXPECT_EQ(b[0].context_id, "hall/1");
+  EXPECT_EQ(b[0].learner, "cost");
+  EXPECT_EQ(st->CertaintyCount("robot-b"), 3);
+  EXPECT_EQ(st->CertaintyCount("robot-c"), 1);
+  EXPECT_EQ(st->CertaintyCount("nobody"), 0);
+}
+
+TEST_F(StoreTest, NonFiniteCertaintiesAreRefusedAndStoreNothing) {
+  auto st = OpenOrDie(Path());
+  const double nan = std::numeric_limits<double>::quiet_NaN(), inf = std::numeric_limits<double>::infinity();
+  EXPECT_EQ(st->PutCertainty({"robot-b", "cost", "x", 1, nan, 0}, 10).code(), Code::kInvalidArgument);
+  EXPECT_EQ(st->PutCertainty({"robot-b", "cost", "x", 1, 0, -inf}, 10).code(), Code::kInvalidArgument);
+  EXPECT_EQ(st->CertaintyCount("robot-b"), 0);
+}
+
+TEST_F(StoreTest, ContextsUpsertPerRobotAndKeepTheNewest) {
+  auto st = OpenOrDie(Path());
+  ASSERT_TRUE(st->PutContext({"robot-b", "c1", 1, {"color:red"}, {0.5}}, 2).ok());
+  ASSERT_TRUE(st->PutContext({"robot-b", "c2", 2, {"color:red"}, {0.25}}, 2).ok());
+  ASSERT_TRUE(st->PutContext({"robot-b", "c1", 3, {"color:red"}, {0.75}}, 2).ok());  // replaces, now newest
+  ASSERT_TRUE(st->PutContext({"robot-b", "c3", 4, {"color:red"}, {1.0}}, 2).ok());   // drops c2
+  auto c = st->Contexts("robot-b");
+  ASSERT_EQ(c.size(), 2u);
+  EXPECT_EQ(c[0].context_id, "c1");
+  EXPECT_DOUBLE_EQ(c[0].values[0], 0.75);
+  EXPECT_EQ(c[1].context_id, "c3");
+  EXPECT_EQ(st->PutContext({"robot-b", "c4", 5, {"a", "b"}, {0.5}}, 2).code(), Code::kInvalidArgument);
+}
+
 TEST_F(StoreTest, DamagedStoreFailsItsIntegrityCheck) {
   {
     auto store = OpenOrDie(Path());
