@@ -1,6 +1,9 @@
 // rmxd's command verbs (requests from rmxctl over rmx/Command). Arguments and results are CBOR.
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
+#include <cmath>
+
 #include "core/cbor.h"
 #include "daemon.h"
 
@@ -71,7 +74,7 @@ void Daemon::HandleCommand(const net::CommandMsg& cmd) {
       {"train", &Daemon::CmdTrain, true},     {"publish", &Daemon::CmdPublish, true},
       {"ingest", &Daemon::CmdIngest, true},   {"eval", &Daemon::CmdEval, true},
       {"observe", &Daemon::CmdObserve, true}, {"mappings", &Daemon::CmdMappings, false},
-      {"teach", &Daemon::CmdTeach, true},
+      {"teach", &Daemon::CmdTeach, true},     {"predict", &Daemon::CmdPredict, true},
   };
   for (const Verb& v : kVerbs) {
     if (cmd.verb != v.name) continue;
@@ -163,7 +166,12 @@ Daemon::Reply Daemon::CmdStats(const core::Bytes&) {
   Json counters = Json::object();
   for (const auto& [k, v] : stats_.Snapshot()) counters[k] = v;
   Json learners = Json::array();
-  for (const auto& [name, st] : host_.AllStats()) {
+  std::vector<std::pair<std::string, learn::LearnerStats>> all;
+  {
+    std::lock_guard<std::mutex> lock(views_mu_);  // a copy: the learn executor may be training
+    all = learner_stats_;
+  }
+  for (const auto& [name, st] : all) {
     Json figures = Json::object();
     for (const auto& [k, v] : st.figures) figures[k] = v;
     auto latest = host_.Latest(name);
@@ -187,6 +195,7 @@ Daemon::Reply Daemon::CmdTrain(const core::Bytes& body) {
   for (const auto& name : host_.Names()) {
     if (!only.empty() && name != only) continue;
     auto out = host_.Config(name)->teacher.empty() ? host_.Train(name) : TrainChained(name);
+    RefreshLearnerViews();
     if (!out.ok()) {
       if (!only.empty()) return out.status();
       trained.push_back({{"learner", name}, {"error", out.status().message()}});
@@ -240,6 +249,16 @@ Daemon::Reply Daemon::CmdEval(const core::Bytes& body) {
   if (!host_.Has(learner)) return Status::NotFound("no learner named '" + learner + "'");
   auto rows = DatasetArg(a);
   if (!rows.ok()) return Status::InvalidArgument(rows.status().message());
+  const learn::Task task = host_.TaskOf(learner);
+  if (task == learn::Task::kControl)
+    return Status::FailedPrecondition("learner " + learner + " learns by acting: see its running reward in rmxctl stats");
+  if (task == learn::Task::kRegression) {
+    RMX_ASSIGN_OR_RETURN(RegressionOutcome r, host_.EvaluateRegression(learner, *rows));
+    return core::ToCbor({{"robot_id", config_.robot_id}, {"learner", learner}, {"task", "regression"},
+                         {"total", r.report.total}, {"evaluated", r.report.evaluated},
+                         {"unlabelled", r.report.unlabelled}, {"failed", r.report.failed}, {"mse", r.report.mse},
+                         {"mae", r.report.mae}, {"answered_by", {{"own", r.own_answered}, {"teacher", r.teacher_answered}}}});
+  }
   RMX_ASSIGN_OR_RETURN(learn::ClassificationReport r, host_.Evaluate(learner, *rows));
   Json classes = Json::array();
   Json labels = Json::array();
@@ -254,7 +273,7 @@ Daemon::Reply Daemon::CmdEval(const core::Bytes& body) {
     for (long j = 0; j < r.confusion.cols(); j++) row.push_back(r.confusion(i, j));
     matrix.push_back(row);
   }
-  return core::ToCbor({{"robot_id", config_.robot_id}, {"learner", learner}, {"total", r.total}, {"correct", r.correct},
+  return core::ToCbor({{"robot_id", config_.robot_id}, {"learner", learner}, {"task", "classification"}, {"total", r.total}, {"correct", r.correct},
                        {"accuracy", r.accuracy}, {"macro_precision", r.macro_precision}, {"macro_recall", r.macro_recall},
                        {"classes", classes}, {"confusion", {{"labels", labels}, {"matrix", matrix}}}});
 }
@@ -266,17 +285,59 @@ Json MappingJson(const core::Mapping& m) {
     for (long j = 0; j < m.evidence.cols(); j++) row.push_back(m.evidence(i, j));
     matrix.push_back(row);
   }
-  return {{"peer", m.peer}, {"kind", m.kind}, {"version", m.version}, {"pairs", m.pairs}, {"samples", m.samples},
+  Json scalars = Json::object();
+  for (const auto& [k, v] : m.scalars) scalars[k] = v;
+  return {{"peer", m.peer}, {"kind", m.kind}, {"version", m.version}, {"pairs", m.pairs}, {"scalars", scalars},
+          {"samples", m.samples},
           {"evidence", {{"rows", m.evidence_rows}, {"cols", m.evidence_cols}, {"matrix", matrix}}}};
 }
 
+Daemon::Reply Daemon::CmdPredict(const core::Bytes& body) {
+  RMX_ASSIGN_OR_RETURN(Json a, Args(body));
+  const std::string learner = OptString(a, "learner");
+  if (!host_.Has(learner)) return Status::NotFound("no learner named '" + learner + "'");
+  auto rows = DatasetArg(a);
+  if (!rows.ok()) return Status::InvalidArgument(rows.status().message());
+  RMX_ASSIGN_OR_RETURN(std::vector<RowPrediction> predicted, host_.Predict(learner, *rows));
+  Json out = Json::array();
+  for (const auto& r : predicted) {
+    if (!r.status.ok()) {
+      out.push_back({{"context_id", r.context_id}, {"error", r.status.message()}});
+      continue;
+    }
+    Json scores = Json::object();
+    std::string answered = "own";
+    for (const auto& [k, v] : r.prediction.scores) {
+      scores[k] = std::isfinite(v) ? Json(v) : Json(nullptr);
+      if (k == "teacher" && v > 0.5) answered = "teacher";
+    }
+    out.push_back({{"context_id", r.context_id}, {"label", r.prediction.label}, {"value", r.prediction.value},
+                   {"certainty", r.prediction.certainty}, {"answered_by", answered}, {"scores", scores}});
+  }
+  return core::ToCbor({{"robot_id", config_.robot_id}, {"learner", learner}, {"predictions", out}});
+}
+
+// Shared context: the robot's own view of observations that peers make too. Property learners'
+// memberships go out as rmx/Membership (one per row), certainty learners' (kappa kinds) own cost and
+// certainty u = -a as rmx/Certainty (one per row and learner); both are stored as our own evidence.
 Daemon::Reply Daemon::CmdObserve(const core::Bytes& body) {
   RMX_ASSIGN_OR_RETURN(Json a, Args(body));
   auto rows = DatasetArg(a);
   if (!rows.ok()) return Status::InvalidArgument(rows.status().message());
   if (long(rows->context_ids.size()) != rows->size()) return Status::InvalidArgument("observe needs a context_id per row");
-  const auto providers = host_.ScoreProviders();
-  if (providers.empty()) return Status::FailedPrecondition("this robot has no learner whose scores it could share");
+  for (const auto& id : rows->context_ids)
+    if (id.empty()) return Status::InvalidArgument("observe needs a context_id per row (one is empty)");
+  const auto certainty_learners = host_.CertaintyProviders();
+  auto providers = host_.ScoreProviders();
+  providers.erase(std::remove_if(providers.begin(), providers.end(),
+                                 [&](const std::string& p) {
+                                   return std::find(certainty_learners.begin(), certainty_learners.end(), p) !=
+                                          certainty_learners.end();
+                                 }),
+                  providers.end());
+  if (providers.empty() && certainty_learners.empty())
+    return Status::FailedPrecondition("this robot has no learner whose scores it could share");
+  if (providers.empty()) return ObserveCertainties(certainty_learners, *rows);
   auto ordered = LearnerHost::Reorder("observe", host_.ProviderInputs(), *rows);
   if (!ordered.ok()) return Status::InvalidArgument(ordered.status().message());
   RMX_ASSIGN_OR_RETURN(core::Dataset scores, host_.Scores(providers, *ordered));
@@ -292,8 +353,42 @@ Daemon::Reply Daemon::CmdObserve(const core::Bytes& body) {
     if (bus_ && bus_->PublishMembership({config_.robot_id, c.context_id, now, values, names}).ok()) published++;
   }
   stats_.Inc("memberships_published", uint64_t(published));
-  return core::ToCbor({{"robot_id", config_.robot_id}, {"observed", scores.size()}, {"published", published},
-                       {"properties", scores.features}});
+  Json reply = {{"robot_id", config_.robot_id}, {"observed", scores.size()}, {"published", published},
+                {"properties", scores.features}};
+  if (!certainty_learners.empty()) {
+    RMX_ASSIGN_OR_RETURN(core::Bytes c, ObserveCertainties(certainty_learners, *rows));
+    auto cj = core::FromCbor(c);
+    if (cj.ok()) reply["certainties_published"] = (*cj)["certainties_published"];
+  }
+  return core::ToCbor(reply);
+}
+
+Daemon::Reply Daemon::ObserveCertainties(const std::vector<std::string>& learners, const core::Dataset& rows) {
+  const int64_t now = std::chrono::duration_cast<std::chrono::milliseconds>(
+                          std::chrono::system_clock::now().time_since_epoch()).count();
+  long published = 0, unpredictable = 0;
+  for (const auto& learner : learners) {
+    RMX_ASSIGN_OR_RETURN(std::vector<RowPrediction> predicted, host_.Predict(learner, rows));
+    for (const auto& r : predicted) {
+      double cost = NAN, a = NAN;
+      if (r.status.ok())
+        for (const auto& [k, v] : r.prediction.scores) {
+          if (k == "own_cost") cost = v;
+          if (k == "own_a") a = v;
+        }
+      if (!std::isfinite(cost) || !std::isfinite(a)) {
+        unpredictable++;
+        continue;
+      }
+      store::CertaintyRecord c{config_.robot_id, learner, r.context_id, now, cost, -a};
+      RMX_RETURN_IF_ERROR(store_->PutCertainty(c, config_.context_keep));
+      if (bus_ && bus_->PublishCertainty({config_.robot_id, learner, r.context_id, cost, -a, {}}).ok()) published++;
+    }
+  }
+  stats_.Inc("certainties_published", uint64_t(published));
+  if (unpredictable) stats_.Inc("certainties_unpredictable", uint64_t(unpredictable));
+  return core::ToCbor({{"robot_id", config_.robot_id}, {"observed", rows.size()}, {"certainties_published", published},
+                       {"unpredictable", unpredictable}, {"learners", learners}});
 }
 
 Daemon::Reply Daemon::CmdMappings(const core::Bytes&) {
@@ -301,16 +396,28 @@ Daemon::Reply Daemon::CmdMappings(const core::Bytes&) {
   for (const auto& m : store_->Mappings()) rows.push_back(MappingJson(m));
   Json evidence = Json::array();
   for (const auto& p : peers_.List())
-    evidence.push_back({{"peer", p.robot_id}, {"observations", store_->ContextCount(p.robot_id)}});
+    evidence.push_back({{"peer", p.robot_id}, {"observations", store_->ContextCount(p.robot_id)},
+                        {"certainties", store_->CertaintyCount(p.robot_id)}});
   return core::ToCbor({{"robot_id", config_.robot_id}, {"mappings", rows}, {"own_observations", store_->ContextCount(config_.robot_id)},
-                       {"peer_observations", evidence}});
+                       {"own_certainties", store_->CertaintyCount(config_.robot_id)}, {"peer_observations", evidence}});
 }
 
 void Daemon::CmdNegotiate(const net::CommandMsg& cmd) {
   auto a = Args(cmd.body);
   if (!a.ok()) return SendReply(cmd, a.status());
   const std::string peer = OptString(*a, "peer");
-  const std::string kind = OptString(*a, "kind").empty() ? "object-svm" : OptString(*a, "kind");
+  std::string kind = OptString(*a, "kind");
+  if (kind.empty()) {
+    // Default: the kind of our first learner that has a negotiated mapping method.
+    for (const auto& l : config_.learners) {
+      const learn::KindInfo* info = registry_.Find(l.kind);
+      if (info && info->mapping != learn::MappingMethod::kNone) {
+        kind = l.kind;
+        break;
+      }
+    }
+    if (kind.empty()) return SendReply(cmd, Status::FailedPrecondition("no learner of this robot negotiates a mapping"));
+  }
   if (peer.empty()) return SendReply(cmd, Status::InvalidArgument("negotiate needs a PEER"));
   if (peer == config_.robot_id) return SendReply(cmd, Status::InvalidArgument("cannot negotiate with ourselves"));
   if (!peers_.IsAlive(peer)) return SendReply(cmd, Status::NotFound("peer " + peer + " is not alive"));

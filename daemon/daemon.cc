@@ -79,8 +79,11 @@ Status Daemon::Start() {
   transfer_->Attach(bus_.get());
   spdlog::info("robot {} on DDS domain {} (config: {}), store {}", config_.robot_id, config_.domain,
                bus_->config_source(), config_.store);
+  RefreshLearnerViews();
   negotiator_ = std::make_unique<Negotiator>(
-      &config_, store_.get(), &stats_, control_.get(),
+      &config_, store_.get(), &stats_, control_.get(), &registry_,
+      Negotiator::Names{[this](const std::string& l) { return OwnFeatureSpace(l); },
+                        [this](const std::string& p, const std::string& k) { return PeerFeatureSpace(p, k); }},
       [this](const net::MappingMsg& m) { return bus_->PublishMapping(m); },
       [this](const core::Mapping& m) {
         // A new agreement may make a peer's stored model mergeable.
@@ -122,7 +125,10 @@ void Daemon::Announce() {
   core::Json learners = core::Json::array();
   for (const auto& name : host_.Names()) {
     const auto* c = host_.Config(name);
-    learners.push_back({{"name", name}, {"kind", c->kind}, {"domain", c->domain}, {"features", *host_.Inputs(name)}});
+    // features: the raw dimensions it reads; feature_space: what its models consume (for q-reuse the
+    // state variables and actions a peer's mapping may name).
+    learners.push_back({{"name", name}, {"kind", c->kind}, {"domain", c->domain}, {"features", *host_.Inputs(name)},
+                        {"feature_space", host_.FeatureSpace(name)}});
   }
   core::Json domains = core::Json::object();
   for (const auto& [d, dims] : config_.domains) domains[d] = dims;
@@ -130,6 +136,35 @@ void Daemon::Announce() {
                      core::ToCbor({{"domains", domains}, {"learners", learners}})};
   Status s = bus_->Announce(m);
   if (!s.ok()) spdlog::error("announce: {}", s.ToString());
+}
+
+void Daemon::RefreshLearnerViews() {
+  std::map<std::string, std::vector<std::string>> fs;
+  for (const auto& name : host_.Names()) fs[name] = host_.FeatureSpace(name);
+  auto stats = host_.AllStats();
+  std::lock_guard<std::mutex> lock(views_mu_);
+  feature_spaces_ = std::move(fs);
+  learner_stats_ = std::move(stats);
+}
+
+std::vector<std::string> Daemon::OwnFeatureSpace(const std::string& learner) const {
+  std::lock_guard<std::mutex> lock(views_mu_);
+  auto it = feature_spaces_.find(learner);
+  return it == feature_spaces_.end() ? std::vector<std::string>{} : it->second;
+}
+
+std::vector<std::string> Daemon::PeerFeatureSpace(const std::string& peer, const std::string& kind) const {
+  for (const auto& p : peers_.List()) {
+    if (p.robot_id != peer) continue;
+    auto body = core::FromCbor(p.announce_body);
+    if (!body.ok() || !body->contains("learners") || !(*body)["learners"].is_array()) return {};
+    for (const auto& l : (*body)["learners"]) {
+      if (!l.is_object() || l.value("kind", "") != kind || !l.contains("feature_space")) continue;
+      auto names = core::StringsField(l, "feature_space");
+      return names.ok() ? *names : std::vector<std::string>{};
+    }
+  }
+  return {};
 }
 
 Status Daemon::Publish(const core::WireModel& wire) {
@@ -166,6 +201,7 @@ void Daemon::RunSources() {
 
 void Daemon::TrainAndPublish(const std::string& name) {
   auto out = host_.Train(name);
+  RefreshLearnerViews();
   if (!out.ok()) {
     spdlog::error("train {}: {}", name, out.status().ToString());
     return;
@@ -229,8 +265,23 @@ void Daemon::OnMembership(net::MembershipMsg&& m) {
   });
 }
 
-// The Certainty stream feeds learner kinds added by later modules; until then it is counted.
-void Daemon::OnCertainty(net::CertaintyMsg&&) { stats_.Inc("certainties_received"); }
+void Daemon::OnCertainty(net::CertaintyMsg&& m) {
+  control_->Post([this, m = std::move(m)] {
+    auto drop = [&](const std::string& reason) {
+      stats_.Inc("certainties_dropped");
+      stats_.Inc("certainties_dropped/" + reason);
+      spdlog::debug("dropped certainty {}/{}/{}: {}", m.robot_id, m.learner, m.context_id, reason);
+    };
+    if (m.robot_id == config_.robot_id) return;  // our own, already stored when published
+    if (!peers_.IsAlive(m.robot_id)) return drop("unknown_peer");
+    if (m.context_id.empty() || m.learner.empty()) return drop("malformed");
+    if (!std::isfinite(m.prediction) || !std::isfinite(m.certainty)) return drop("not_finite");
+    store::CertaintyRecord c{m.robot_id, m.learner, m.context_id, NowMs(), m.prediction, m.certainty};
+    if (Status s = store_->PutCertainty(c, config_.context_keep); !s.ok()) return drop("store");
+    stats_.Inc("certainties_received");
+  });
+}
+
 void Daemon::OnLabel(net::LabelMsg&& m) {
   control_->Post([this, m = std::move(m)] { IntakeLabel(m); });
 }
@@ -249,6 +300,7 @@ void Daemon::OnMapping(net::MappingMsg&& m) {
 }
 
 void Daemon::OfferLatest(const std::string& peer, const std::string& kind) {
+  if (config_.merge_policy != "auto") return;  // merge policy off: received models are only stored
   for (const auto& stored : store_->LatestModels(peer)) {
     if (stored.wire.kind != kind) continue;
     auto model = core::Open(stored.wire);
@@ -300,7 +352,9 @@ void Daemon::IntakeModel(const core::WireModel& wire) {
 void Daemon::MergeReceived(const core::Model& peer) {
   std::map<std::string, core::Mapping> mappings;
   if (auto m = store_->LatestMapping(peer.owner, peer.kind); m.ok()) mappings[peer.kind] = *m;
-  for (const auto& out : host_.Merge(peer, mappings)) {
+  const auto outcomes = host_.Merge(peer, mappings);
+  RefreshLearnerViews();
+  for (const auto& out : outcomes) {
     const std::string status = out.changed ? "merged into " + core::ModelId(config_.robot_id, out.learner, out.model.version)
                                            : out.summary;
     (void)store_->SetModelStatus(peer.owner, peer.learner, peer.version, status);

@@ -59,6 +59,11 @@ class Daemon : public net::BusHandler {
   void TrainAndPublish(const std::string& learner);
   Status Publish(const core::WireModel& wire);
   void Announce();
+  // Copies what the control executor may show of the learners (their feature spaces and stats), so
+  // that it never reads a learner while the learn executor changes it. Learn executor or Start only.
+  void RefreshLearnerViews();
+  std::vector<std::string> OwnFeatureSpace(const std::string& learner) const;
+  std::vector<std::string> PeerFeatureSpace(const std::string& peer, const std::string& kind) const;  // control
 
   // Commands (commands.cc). A handler returns the reply body, or a Status whose code maps to the
   // reply code (kInvalidArgument / kNotFound -> 2 usage, others -> 1).
@@ -75,6 +80,8 @@ class Daemon : public net::BusHandler {
   Reply CmdEval(const core::Bytes& args);
   Reply CmdObserve(const core::Bytes& args);
   Reply CmdMappings(const core::Bytes& args);
+  Reply CmdPredict(const core::Bytes& args);
+  Reply ObserveCertainties(const std::vector<std::string>& learners, const core::Dataset& rows);
   void CmdNegotiate(const net::CommandMsg& cmd);  // answers asynchronously
   // Chained learning (labeling.cc). IntakeLabel runs on the control executor, the rest on the learn
   // executor.
@@ -96,6 +103,9 @@ class Daemon : public net::BusHandler {
   std::unique_ptr<Negotiator> negotiator_;  // control executor
   const std::chrono::steady_clock::time_point started_ = std::chrono::steady_clock::now();
   uint64_t incarnation_ = 0;
+  mutable std::mutex views_mu_;
+  std::map<std::string, std::vector<std::string>> feature_spaces_;  // learner -> feature space
+  std::vector<std::pair<std::string, learn::LearnerStats>> learner_stats_;
 
   // Replies by request id, so a resent command is answered again, not run again.
   std::mutex replies_mu_;

@@ -2,9 +2,11 @@
 
 #include <spdlog/spdlog.h>
 
-#include <chrono>
 #include <algorithm>
+#include <charconv>
+#include <chrono>
 #include <cmath>
+#include <limits>
 
 namespace rmx::daemon {
 namespace {
@@ -267,6 +269,68 @@ Result<learn::ClassificationReport> LearnerHost::Evaluate(const std::string& nam
   return learn::Evaluate(data.labels, predicted);
 }
 
+Result<std::vector<RowPrediction>> LearnerHost::Predict(const std::string& name, const core::Dataset& rows) const {
+  auto it = learners_.find(name);
+  if (it == learners_.end()) return Status::NotFound("no learner named '" + name + "'");
+  if (!it->second.learner->Trained()) return Status::FailedPrecondition("learner " + name + " is not trained yet");
+  RMX_ASSIGN_OR_RETURN(core::Dataset ordered, Reorder(name, it->second.inputs, rows));
+  RMX_ASSIGN_OR_RETURN(core::Dataset data, LearnerInputs(it->second, ordered));
+  std::vector<RowPrediction> out(size_t(data.size()));
+  for (long i = 0; i < data.size(); i++) {
+    RowPrediction& r = out[size_t(i)];
+    r.context_id = data.context_ids.empty() ? "" : data.context_ids[size_t(i)];
+    auto p = it->second.learner->Predict({r.context_id, data.features, data.x.row(i).transpose()});
+    if (p.ok()) r.prediction = std::move(p).value();
+    else r.status = p.status();
+  }
+  return out;
+}
+
+Result<RegressionOutcome> LearnerHost::EvaluateRegression(const std::string& name, const core::Dataset& rows) const {
+  std::vector<double> truth(rows.labels.size(), std::numeric_limits<double>::quiet_NaN());
+  for (size_t i = 0; i < rows.labels.size(); i++) {
+    const std::string& l = rows.labels[i];
+    if (l.empty()) continue;
+    double v = 0;
+    auto [end, ec] = std::from_chars(l.data(), l.data() + l.size(), v);
+    if (ec != std::errc() || end != l.data() + l.size() || !std::isfinite(v))
+      return Status::InvalidArgument("row " + std::to_string(i) + ": label \"" + l + "\" is not a decimal number");
+    truth[i] = v;
+  }
+  RMX_ASSIGN_OR_RETURN(std::vector<RowPrediction> predicted, Predict(name, rows));
+  RegressionOutcome out;
+  std::vector<double> values(predicted.size(), std::numeric_limits<double>::quiet_NaN());
+  for (size_t i = 0; i < predicted.size(); i++) {
+    if (!predicted[i].status.ok()) continue;
+    values[i] = predicted[i].prediction.value;
+    if (!std::isfinite(truth[i]) || !std::isfinite(values[i])) continue;
+    for (const auto& [k, v] : predicted[i].prediction.scores)
+      if (k == "teacher") (v > 0.5 ? out.teacher_answered : out.own_answered)++;
+  }
+  out.report = learn::EvaluateRegression(truth, values);
+  return out;
+}
+
+learn::Task LearnerHost::TaskOf(const std::string& name) const {
+  auto it = learners_.find(name);
+  const learn::KindInfo* info = it == learners_.end() ? nullptr : registry_->Find(it->second.config.kind);
+  return info ? info->task : learn::Task::kClassification;
+}
+
+std::vector<std::string> LearnerHost::FeatureSpace(const std::string& name) const {
+  auto it = learners_.find(name);
+  return it == learners_.end() ? std::vector<std::string>{} : it->second.learner->FeatureSpace();
+}
+
+std::vector<std::string> LearnerHost::CertaintyProviders() const {
+  std::vector<std::string> out;
+  for (const auto& [n, h] : learners_) {
+    const learn::KindInfo* info = registry_->Find(h.config.kind);
+    if (info && info->mapping == learn::MappingMethod::kKappa) out.push_back(n);
+  }
+  return out;
+}
+
 std::vector<MergeOutcome> LearnerHost::Merge(const core::Model& peer, const std::map<std::string, core::Mapping>& mappings) {
   std::vector<MergeOutcome> out;
   for (auto& [name, h] : learners_) {
@@ -299,6 +363,11 @@ std::vector<MergeOutcome> LearnerHost::Merge(const core::Model& peer, const std:
         if (std::find(own.begin(), own.end(), f) != own.end()) mapping.pairs[f] = f;
     } else if (auto mit = mappings.find(peer.kind); mit != mappings.end()) {
       mapping = mit->second;
+    } else if (const auto* info = registry_->Find(peer.kind); info && info->mapping == learn::MappingMethod::kNames) {
+      // The correspondence of variables and actions is agreed, never assumed.
+      out.push_back({name, false, "not merged yet: no agreed mapping with " + peer.owner + " (rmxctl negotiate " +
+                                      peer.owner + " --kind " + peer.kind + ")", {}});
+      continue;
     }
     auto report = h.learner->Merge(peer, mapping);
     if (!report.ok()) {

@@ -25,6 +25,21 @@ struct TrainOutcome {
   double seconds = 0;
 };
 
+// One row's prediction, or why the learner could not predict it.
+struct RowPrediction {
+  std::string context_id;
+  Status status;
+  core::Prediction prediction;
+};
+
+// A regressor's figures on labelled rows, and which model answered (learners that merge a teacher
+// report it in the prediction score "teacher": 1 teacher, 0 own).
+struct RegressionOutcome {
+  learn::RegressionReport report;
+  long teacher_answered = 0;  // evaluated rows the merged teacher answered
+  long own_answered = 0;      // evaluated rows the learner's own model answered
+};
+
 struct MergeOutcome {
   std::string learner;       // the local learner that merged
   bool changed = false;
@@ -70,6 +85,19 @@ class LearnerHost {
   Result<core::WireModel> Latest(const std::string& name) const;
 
   Result<learn::ClassificationReport> Evaluate(const std::string& name, const core::Dataset& rows) const;
+  // For regressors (learn::Task::kRegression): each row's label is its true value as a decimal
+  // number ("" = unlabelled). kInvalidArgument naming the row for a label that is not a number.
+  Result<RegressionOutcome> EvaluateRegression(const std::string& name, const core::Dataset& rows) const;
+  // Every row's prediction (a row that cannot be predicted carries its error).
+  // kFailedPrecondition before training; kInvalidArgument when an input is missing.
+  Result<std::vector<RowPrediction>> Predict(const std::string& name, const core::Dataset& rows) const;
+  // The learner kind's task, and its feature space (what its models consume; may be empty before
+  // training).
+  learn::Task TaskOf(const std::string& name) const;
+  std::vector<std::string> FeatureSpace(const std::string& name) const;
+  // Learners whose kind agrees mappings by certainty (learn::MappingMethod::kKappa): the sources of
+  // rmx/Certainty scores.
+  std::vector<std::string> CertaintyProviders() const;
 
   // Offers a verified peer model to every local learner of its kind. Learners that do not merge
   // (kUnsupported) are skipped silently.

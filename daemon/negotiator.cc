@@ -10,10 +10,6 @@ namespace {
 using core::Json;
 using Clock = std::chrono::steady_clock;
 
-// The one kind whose mapping comes from paired property memberships (Kira 2010, eq. 2). Other kinds
-// bring their own mapping method.
-bool UsesPropertyMapping(const std::string& kind) { return kind == "object-svm"; }
-
 std::map<std::string, std::string> Reverse(const std::map<std::string, std::string>& m) {
   std::map<std::string, std::string> r;
   for (const auto& [a, b] : m) r[b] = a;
@@ -29,9 +25,52 @@ std::string Describe(const std::map<std::string, std::string>& pairs) {
 }  // namespace
 
 Negotiator::Negotiator(const core::Config* config, store::Store* store, Stats* stats, Executor* control,
-                       Publish publish, std::function<void(const core::Mapping&)> on_agreed)
-    : config_(config), store_(store), stats_(stats), control_(control), publish_(std::move(publish)),
-      on_agreed_(std::move(on_agreed)), timer_([this] { ExpireLoop(); }) {}
+                       const learn::Registry* registry, Names names, Publish publish,
+                       std::function<void(const core::Mapping&)> on_agreed)
+    : config_(config), store_(store), registry_(registry), names_(std::move(names)), stats_(stats), control_(control),
+      publish_(std::move(publish)), on_agreed_(std::move(on_agreed)), timer_([this] { ExpireLoop(); }) {}
+
+learn::MappingMethod Negotiator::MethodOf(const std::string& kind) const {
+  const learn::KindInfo* info = registry_->Find(kind);
+  return info ? info->mapping : learn::MappingMethod::kNone;
+}
+
+const core::LearnerConfig* Negotiator::OwnLearner(const std::string& kind) const {
+  for (const auto& l : config_->learners)
+    if (l.kind == kind) return &l;
+  return nullptr;
+}
+
+Result<KappaEvidence> Negotiator::KappaEvidenceWith(const std::string& peer, const std::string& kind) const {
+  const core::LearnerConfig* own = OwnLearner(kind);
+  if (!own) return Status::FailedPrecondition("this robot has no " + kind + " learner");
+  return PairCertainties(store_->Certainties(config_->robot_id), own->name, store_->Certainties(peer));
+}
+
+Result<core::Mapping> Negotiator::ProposeOther(const std::string& peer, const std::string& kind, uint64_t version) const {
+  const core::LearnerConfig* own = OwnLearner(kind);
+  if (!own) return Status::FailedPrecondition("this robot has no " + kind + " learner");
+  if (MethodOf(kind) == learn::MappingMethod::kKappa) {
+    RMX_ASSIGN_OR_RETURN(KappaEvidence e, KappaEvidenceWith(peer, kind));
+    const learn::KindInfo* info = registry_->Find(kind);
+    RMX_ASSIGN_OR_RETURN(core::Options opts, core::ResolveOptions(info->options, own->options));
+    return KappaProposal(peer, kind, version, e, opts.GetNumber("theta"), uint64_t(config_->mapping_min_pairs));
+  }
+  const auto peer_names = names_.peer(peer, kind);
+  if (peer_names.empty()) return Status::FailedPrecondition(peer + " declares no " + kind + " learner");
+  return NamesProposal(peer, kind, version, names_.own(own->name), peer_names, own->correspondence);
+}
+
+Result<core::Mapping> Negotiator::AnswerOther(const std::string& peer, const std::string& kind, uint64_t version,
+                                              const Json& body) const {
+  const core::LearnerConfig* own = OwnLearner(kind);
+  if (!own) return Status::FailedPrecondition("this robot has no " + kind + " learner");
+  if (MethodOf(kind) == learn::MappingMethod::kKappa) {
+    RMX_ASSIGN_OR_RETURN(KappaEvidence e, KappaEvidenceWith(peer, kind));
+    return KappaAnswer(peer, kind, version, body, e, uint64_t(config_->mapping_min_pairs));
+  }
+  return NamesAnswer(peer, kind, version, body, names_.own(own->name), names_.peer(peer, kind));
+}
 
 Negotiator::~Negotiator() {
   {
@@ -78,7 +117,8 @@ Result<transfer::PairedMemberships> Negotiator::Evidence(const std::string& peer
 }
 
 Result<transfer::PropertyMapping> Negotiator::Compute(const std::string& peer, const std::string& kind) const {
-  if (!UsesPropertyMapping(kind)) return Status::Unsupported("no mapping method for learner kind '" + kind + "'");
+  if (MethodOf(kind) != learn::MappingMethod::kProperties)
+    return Status::Unsupported("learner kind '" + kind + "' has no property mapping");
   RMX_ASSIGN_OR_RETURN(transfer::PairedMemberships e, Evidence(peer));
   transfer::SelectionOptions o;
   o.threshold = config_->mapping_threshold;
@@ -89,6 +129,31 @@ Result<transfer::PropertyMapping> Negotiator::Compute(const std::string& peer, c
 void Negotiator::Propose(const std::string& peer, const std::string& kind, Done done) {
   const Key key{peer, kind};
   if (proposing_.count(key)) return done(Status::FailedPrecondition("a negotiation with " + peer + " for " + kind + " is already running"));
+  const learn::MappingMethod method = MethodOf(kind);
+  if (method == learn::MappingMethod::kNone)
+    return done(Status::Unsupported("learner kind '" + kind + "' merges without a negotiated mapping"));
+  if (method != learn::MappingMethod::kProperties) {
+    auto agreed = store_->LatestMapping(peer, kind);
+    const uint64_t version = (agreed.ok() ? agreed->version : 0) + 1;
+    auto mine = ProposeOther(peer, kind, version);
+    if (!mine.ok()) return done(mine.status());
+    Pending p;
+    p.version = version;
+    p.mine = *mine;
+    p.deadline = Clock::now() + std::chrono::milliseconds(config_->negotiation_timeout_ms);
+    p.done = std::move(done);
+    Json body = method == learn::MappingMethod::kKappa ? KappaBody(*mine) : NamesBody(*mine);
+    spdlog::info("mapping {}@{} with {}: proposed {}", kind, version, peer, body.dump());
+    SendBody(config_->robot_id, peer, kind, version, net::MappingState::kPropose, std::move(body));
+    stats_->Inc("mappings_proposed");
+    {
+      std::lock_guard<std::mutex> lock(timer_mu_);
+      if (!next_deadline_ || p.deadline < *next_deadline_) next_deadline_ = p.deadline;
+    }
+    timer_cv_.notify_all();
+    proposing_[key] = std::move(p);
+    return;
+  }
   auto mapping = Compute(peer, kind);
   if (!mapping.ok()) return done(mapping.status());
   auto agreed = store_->LatestMapping(peer, kind);
@@ -111,7 +176,11 @@ void Negotiator::Propose(const std::string& peer, const std::string& kind, Done 
 
 void Negotiator::OnMessage(const net::MappingMsg& m) {
   if (m.proposer == config_->robot_id) return OnAnswer(m);
-  if (m.responder == config_->robot_id && m.state == net::MappingState::kPropose) return OnProposal(m);
+  if (m.responder == config_->robot_id && m.state == net::MappingState::kPropose) {
+    const learn::MappingMethod method = MethodOf(m.learner_kind);
+    if (method == learn::MappingMethod::kKappa || method == learn::MappingMethod::kNames) return OnOtherProposal(m);
+    return OnProposal(m);
+  }
   if (m.responder == config_->robot_id && m.state == net::MappingState::kReject) {
     // The proposer withdrew (it gave up waiting): forget a counter-proposal of ours to it.
     auto it = countering_.find({m.proposer, m.learner_kind});
@@ -185,6 +254,31 @@ void Negotiator::OnProposal(const net::MappingMsg& m) {
   spdlog::info("mapping {}@{} from {}: countered with {}", m.learner_kind, m.version, peer, Describe(both));
 }
 
+void Negotiator::OnOtherProposal(const net::MappingMsg& m) {
+  const std::string& peer = m.proposer;
+  auto reject = [&](const std::string& reason) {
+    stats_->Inc("mappings_rejected");
+    spdlog::warn("mapping {}@{} from {}: rejected: {}", m.learner_kind, m.version, peer, reason);
+    SendBody(peer, config_->robot_id, m.learner_kind, m.version, net::MappingState::kReject, {{"reason", reason}});
+  };
+  auto body = core::FromCbor(m.body);
+  if (!body.ok()) return reject("undecodable proposal");
+  auto agreed = store_->LatestMapping(peer, m.learner_kind);
+  if (agreed.ok() && agreed->version >= m.version)
+    return reject("stale version " + std::to_string(m.version) + " (agreed " + std::to_string(agreed->version) + ")");
+  auto mine = AnswerOther(peer, m.learner_kind, m.version, *body);
+  if (!mine.ok()) return reject(mine.status().message());
+  if (!StoreMapping(*mine).ok()) return reject("cannot store the mapping");
+  SendBody(peer, config_->robot_id, m.learner_kind, m.version, net::MappingState::kAccept, *body);
+  spdlog::info("mapping {}@{} from {}: accepted {}", m.learner_kind, m.version, peer, body->dump());
+}
+
+void Negotiator::SendBody(const std::string& proposer, const std::string& responder, const std::string& kind,
+                          uint64_t version, net::MappingState state, Json body) {
+  net::MappingMsg msg{proposer, responder, kind, version, state, core::ToCbor(body)};
+  if (Status s = publish_(msg); !s.ok()) spdlog::error("mapping message to {}: {}", responder, s.ToString());
+}
+
 void Negotiator::OnAnswer(const net::MappingMsg& m) {
   const Key key{m.responder, m.learner_kind};
   auto it = proposing_.find(key);
@@ -198,6 +292,18 @@ void Negotiator::OnAnswer(const net::MappingMsg& m) {
       for (const auto& [k, v] : (*body)["pairs"].items())
         if (v.is_string()) pairs[k] = v.get<std::string>();
     if (body->contains("reason") && (*body)["reason"].is_string()) reason = (*body)["reason"].get<std::string>();
+  }
+  if (p.mine) {  // kappa / names: the responder accepts or rejects, never counters
+    if (m.state == net::MappingState::kAccept) {
+      Status s = StoreMapping(*p.mine);
+      if (!s.ok()) return Finish(key, s);
+      spdlog::info("mapping {}@{} with {}: agreed", m.learner_kind, m.version, m.responder);
+      return Finish(key, store_->LatestMapping(m.responder, m.learner_kind));
+    }
+    if (m.state == net::MappingState::kPropose) return;
+    stats_->Inc("mappings_refused_by_peer");
+    return Finish(key, Status::FailedPrecondition(m.responder + " rejected the mapping: " +
+                                                  (reason.empty() ? std::string("(no reason given)") : reason)));
   }
   switch (m.state) {
     case net::MappingState::kAccept: {
@@ -250,6 +356,10 @@ Status Negotiator::Store(const std::string& peer, const std::string& kind, uint6
   m.samples = uint64_t(e.samples);
   auto ev = Evidence(peer);
   if (ev.ok()) m.evidence_rows = ev->own_names, m.evidence_cols = ev->peer_names;
+  return StoreMapping(m);
+}
+
+Status Negotiator::StoreMapping(const core::Mapping& m) {
   Status s = store_->PutMapping(m);
   if (!s.ok() && s.code() != Code::kAlreadyExists) {
     spdlog::error("store mapping {}: {}", m.Id(), s.ToString());

@@ -17,9 +17,11 @@
 #include "core/config.h"
 #include "core/mapping.h"
 #include "executor.h"
+#include "learn/registry.h"
 #include "net/messages.h"
 #include "stats.h"
 #include "store/store.h"
+#include "mapping_methods.h"
 #include "transfer/confusion_mapping.h"
 
 namespace rmx::daemon {
@@ -28,8 +30,15 @@ class Negotiator {
  public:
   using Publish = std::function<Status(const net::MappingMsg&)>;
   using Done = std::function<void(const Result<core::Mapping>&)>;
+  // The names a learner declares (its feature space): ours by learner name, a peer's by (peer, kind)
+  // from its Announce. Called on the control executor; must be thread-safe.
+  struct Names {
+    std::function<std::vector<std::string>(const std::string& learner)> own;
+    std::function<std::vector<std::string>(const std::string& peer, const std::string& kind)> peer;
+  };
 
-  Negotiator(const core::Config* config, store::Store* store, Stats* stats, Executor* control, Publish publish,
+  Negotiator(const core::Config* config, store::Store* store, Stats* stats, Executor* control,
+             const learn::Registry* registry, Names names, Publish publish,
              std::function<void(const core::Mapping&)> on_agreed);
   ~Negotiator();
 
@@ -46,6 +55,7 @@ class Negotiator {
  private:
   struct Pending {
     uint64_t version = 0;
+    std::optional<core::Mapping> mine;               // kappa / names: what we store when accepted
     std::map<std::string, std::string> own_to_peer;  // what we proposed (or countered)
     transfer::PropertyMapping evidence;
     std::chrono::steady_clock::time_point deadline;
@@ -54,6 +64,18 @@ class Negotiator {
   using Key = std::pair<std::string, std::string>;  // (peer, kind)
 
   Result<transfer::PropertyMapping> Compute(const std::string& peer, const std::string& kind) const;
+  learn::MappingMethod MethodOf(const std::string& kind) const;
+  // Our first learner of `kind` (its config), or nullptr.
+  const core::LearnerConfig* OwnLearner(const std::string& kind) const;
+  // Kappa / names methods (mapping_methods.h): our proposal, and our answer to a peer's.
+  Result<core::Mapping> ProposeOther(const std::string& peer, const std::string& kind, uint64_t version) const;
+  Result<core::Mapping> AnswerOther(const std::string& peer, const std::string& kind, uint64_t version,
+                                    const core::Json& body) const;
+  Result<KappaEvidence> KappaEvidenceWith(const std::string& peer, const std::string& kind) const;
+  void OnOtherProposal(const net::MappingMsg& m);
+  void SendBody(const std::string& proposer, const std::string& responder, const std::string& kind,
+                uint64_t version, net::MappingState state, core::Json body);
+  Status StoreMapping(const core::Mapping& m);
   void OnProposal(const net::MappingMsg& m);
   void OnAnswer(const net::MappingMsg& m);
   void Send(const std::string& proposer, const std::string& responder, const std::string& kind, uint64_t version,
@@ -66,6 +88,8 @@ class Negotiator {
 
   const core::Config* config_;
   store::Store* store_;
+  const learn::Registry* registry_;
+  Names names_;
   Stats* stats_;
   Executor* control_;
   Publish publish_;

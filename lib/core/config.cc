@@ -20,6 +20,7 @@ N LearnerSchema() {
       {"seed", N::Int("Seed for deterministic training.", 0, 9.0e15).Default("1")},
       {"options", N::Map("Kind-specific options (see the kind's reference).", N::Any("option value")).Default("{}")},
       {"mapping", N::String("How a peer's feature names translate to ours when merging: agreed (the mapping negotiated over rmx/Mapping; none yet = identity) or by_name (equal names correspond, e.g. raw sensor dimensions).").Choices({"agreed", "by_name"}).Default("agreed")},
+      {"correspondence", N::Map("For kinds whose mapping is agreed by name (q-reuse): a peer's variable or action name -> ours, where they differ (the rest pair equal names), e.g. {\"shoulder_roll\": \"elbow_roll\"}. Proposed to the peer in `rmxctl negotiate`; the peer refuses names either robot does not declare.", N::String("our name")).Default("{}")},
       {"merge_from", N::Array("Models this learner merges (with merge.policy auto): robot ids, or robot/learner; empty: any peer's model of its kind.", N::String("robot id or robot/learner")).Default("[]")},
       {"teacher", N::String("Chained learning (Potnis 2018): the robot, or robot/learner, whose rmx/Label labels of shared-context observations this learner trains on (`rmxctl train`); its own labelled instances, if any, are then the hold-out that measures the hop. Empty: it learns from its own labels.").Default("\"\"")},
   });
@@ -164,6 +165,8 @@ Result<Config> ParseConfig(const std::string& text) {
     lc.mapping = Get<std::string>(l, "mapping", "agreed");
     lc.teacher = Get<std::string>(l, "teacher", "");
     if (l.contains("merge_from")) lc.merge_from = l["merge_from"].get<std::vector<std::string>>();
+    if (l.contains("correspondence"))
+      for (const auto& [k, v] : l["correspondence"].items()) lc.correspondence[k] = v.get<std::string>();
     if (l.contains("options"))
       for (const auto& [k, v] : l["options"].items()) lc.options[k] = ToOptionValue(v);
     c.learners.push_back(std::move(lc));

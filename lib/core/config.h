@@ -23,6 +23,7 @@ struct LearnerConfig {
   std::vector<std::string> merge_from;  // robots whose models it merges; empty = any peer
   std::string mapping = "agreed";       // agreed: the negotiated mapping; by_name: same names correspond
   std::string teacher;                  // chained learning: robot or robot/learner whose labels it learns from
+  std::map<std::string, std::string> correspondence;  // names method: peer name -> own name (else equal names)
 };
 
 // The dimension names of an image domain of width × height × channels: "px0" … "px<n-1>" (pixels
