@@ -66,6 +66,7 @@ Verb AddWatch(CLI::App& app, Ctl& ctl);
 Verb AddLineage(CLI::App& app, Ctl& ctl);
 Verb AddPlot(CLI::App& app, Ctl& ctl);
 Verb AddTeach(CLI::App& app, Ctl& ctl);
+Verb AddPredict(CLI::App& app, Ctl& ctl);
 
 // CSV rows as the daemon's dataset argument: {"features", "x", "labels", "context_ids"}.
 // Prints each malformed row ("FILE:LINE: reason") to stderr; returns the arguments, or the

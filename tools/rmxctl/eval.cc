@@ -1,4 +1,5 @@
-// rmxctl eval LEARNER PATH: accuracy and per-class precision / recall on a labelled CSV or image folder.
+// rmxctl eval LEARNER PATH: accuracy and per-class precision / recall on a labelled CSV or image
+// folder; for a regressor (labels are numbers) MSE and MAE, and which model answered.
 #include <filesystem>
 
 #include "ctl.h"
@@ -34,6 +35,14 @@ Verb AddEval(CLI::App& app, Ctl& ctl) {
     if (!r.ok()) return rc;
     (*r)["skipped"] = skipped;
     if (ctl.json) return PrintJson(*r), 0;
+    if (r->value("task", "") == "regression") {
+      const Json& by = (*r)["answered_by"];
+      std::cout << *learner << " on " << (*r)["robot_id"].get<std::string>() << ": MSE " << Fmt((*r)["mse"], 4)
+                << ", MAE " << Fmt((*r)["mae"], 4) << " over " << (*r)["evaluated"] << " of " << (*r)["total"]
+                << " rows (" << (*r)["unlabelled"] << " unlabelled, " << (*r)["failed"] << " not predictable); answered by own model "
+                << by["own"] << ", by teacher " << by["teacher"] << "\n";
+      return 0;
+    }
     std::cout << *learner << " on " << (*r)["robot_id"].get<std::string>() << ": accuracy " << Fmt((*r)["accuracy"])
               << " (" << (*r)["correct"] << " of " << (*r)["total"] << ")\n";
     std::vector<std::vector<std::string>> rows;

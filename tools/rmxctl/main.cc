@@ -16,7 +16,8 @@ int main(int argc, char** argv) {
   const Verb verbs[] = {AddPeers(app, ctl), AddModels(app, ctl), AddShow(app, ctl), AddStats(app, ctl),
                         AddTrain(app, ctl), AddPublish(app, ctl), AddIngest(app, ctl), AddEval(app, ctl),
                         AddObserve(app, ctl), AddNegotiate(app, ctl), AddMappings(app, ctl),
-                        AddWatch(app, ctl), AddLineage(app, ctl), AddPlot(app, ctl), AddTeach(app, ctl)};
+                        AddWatch(app, ctl), AddLineage(app, ctl), AddPlot(app, ctl), AddTeach(app, ctl),
+                        AddPredict(app, ctl)};
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

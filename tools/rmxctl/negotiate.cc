@@ -5,24 +5,30 @@ namespace rmx::ctl {
 
 void PrintMapping(const Json& m) {
   std::cout << "mapping with " << m["peer"].get<std::string>() << " for " << m["kind"].get<std::string>() << ", version "
-            << m["version"] << ", from " << m["samples"] << " shared observations\n";
+            << m["version"] << ", resting on " << m["samples"] << (m.contains("scalars") && !m["scalars"].empty()
+                                                                       ? " certain shared observations\n"
+                                                                       : " shared observations or names\n");
+  if (m.contains("scalars"))
+    for (const auto& [k, v] : m["scalars"].items()) std::cout << "  " << k << " = " << Fmt(v, 4) << "\n";
   std::vector<std::vector<std::string>> rows;
   for (const auto& [theirs, ours] : m["pairs"].items()) rows.push_back({theirs, ours.get<std::string>()});
-  PrintTable({"PEER PROPERTY", "OWN PROPERTY"}, rows);
+  if (!rows.empty()) PrintTable({"PEER NAME", "OWN NAME"}, rows);
 }
 
 Verb AddNegotiate(CLI::App& app, Ctl& ctl) {
   Verb v;
   auto peer = std::make_shared<std::string>();
-  auto kind = std::make_shared<std::string>("object-svm");
+  auto kind = std::make_shared<std::string>();
   v.sub = app.add_subcommand("negotiate", "agree a mapping with a peer from shared-context evidence");
   v.sub->add_option("PEER", *peer, "peer robot id")->required();
-  v.sub->add_option("--kind", *kind, "learner kind the mapping serves")->capture_default_str();
+  v.sub->add_option("--kind", *kind, "learner kind the mapping serves (default: the kind of the robot's first learner that negotiates: object-svm, traversability or q-reuse)");
   v.run = [&ctl, peer, kind] {
     int rc;
     Ctl c = ctl;
     c.timeout_s = std::max(c.timeout_s, 15.0);  // the daemon waits for its peer first
-    auto r = Call(c, "negotiate", {{"peer", *peer}, {"kind", *kind}}, &rc);
+    Json args = {{"peer", *peer}};
+    if (!kind->empty()) args["kind"] = *kind;
+    auto r = Call(c, "negotiate", args, &rc);
     if (!r.ok()) return rc;
     if (ctl.json) return PrintJson((*r)["mapping"]), 0;
     PrintMapping((*r)["mapping"]);
@@ -41,7 +47,8 @@ Verb AddMappings(CLI::App& app, Ctl& ctl) {
     if (ctl.json) return PrintJson(*r), 0;
     std::cout << (*r)["robot_id"].get<std::string>() << ": " << (*r)["own_observations"] << " own shared-context observations\n";
     for (const auto& p : (*r)["peer_observations"])
-      std::cout << "  " << p["observations"] << " from " << p["peer"].get<std::string>() << "\n";
+      std::cout << "  " << p["observations"] << " observations, " << p.value("certainties", 0) << " certainty scores from "
+                << p["peer"].get<std::string>() << "\n";
     if ((*r)["mappings"].empty()) std::cout << "no agreed mapping\n";
     for (const auto& m : (*r)["mappings"]) PrintMapping(m);
     return 0;
