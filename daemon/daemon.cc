@@ -53,6 +53,7 @@ Daemon::Daemon(core::Config config, std::unique_ptr<store::Store> store)
       host_(config_.robot_id, store_.get(), &registry_, &stats_),
       incarnation_(uint64_t(NowMs())) {
   learn::RegisterBuiltinKinds(registry_);
+  host_.set_keep_versions(config_.keep_versions);
   learn_ = std::make_unique<Executor>("learn");
   control_ = std::make_unique<Executor>("control");
   transfer_ = std::make_unique<Transfer>(config_, store_.get(), &stats_, [this](core::WireModel&& w) {

@@ -196,6 +196,11 @@ Result<core::WireModel> LearnerHost::StoreSnapshot(const std::string& name, cons
   core::WireModel wire = core::Seal(m);
   // Stored before it is published: a version that was seen by a peer is always in our store.
   RMX_RETURN_IF_ERROR(store_->PutModel(wire, /*own=*/true, "own"));
+  if (keep_versions_ > 0) {
+    auto pruned = store_->PruneVersions(robot_id_, name, keep_versions_);
+    if (!pruned.ok()) spdlog::warn("learner {}: old versions not pruned: {}", name, pruned.status().ToString());
+    else if (*pruned > 0) stats_->Inc("versions_pruned", uint64_t(*pruned));
+  }
   return wire;
 }
 

@@ -50,6 +50,8 @@ struct MergeOutcome {
 class LearnerHost {
  public:
   LearnerHost(std::string robot_id, store::Store* store, const learn::Registry* registry, Stats* stats);
+  // Own versions kept per learner after each new one (0: all).
+  void set_keep_versions(long keep) { keep_versions_ = keep; }
 
   // Creates one learner from its config; kInvalidArgument naming the option or kind on error.
   // `inputs` are the raw dimensions it is fed. A learner with inputs_from is fed the raw dimensions
@@ -134,6 +136,7 @@ class LearnerHost {
   const learn::Registry* registry_;
   Stats* stats_;
   std::map<std::string, Hosted> learners_;
+  long keep_versions_ = 0;
 };
 
 }  // namespace rmx::daemon

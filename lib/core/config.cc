@@ -67,6 +67,9 @@ N BuildSchema() {
           {"mutual", N::Bool("A mapped pair must be the best of its row and of its column.").Default("true")},
           {"negotiation_timeout_ms", N::Int("How long a proposer waits for the peer's answer.", 100, 600000).Default("10000")},
       }).Default("{}")},
+      {"history", N::Object("Model history in the store.", {
+          {"keep_versions", N::Int("Own model versions kept per learner; after each new version the oldest beyond this are deleted (received models are kept). 0 keeps every version.", 0, 1.0e9).Default("0")},
+      }).Default("{}")},
       {"publish", N::Object("Publishing.", {
           {"on_train", N::Bool("Publish each new model version as soon as it is stored.").Default("true")},
       }).Default("{}")},
@@ -195,6 +198,7 @@ Result<Config> ParseConfig(const std::string& text) {
   }
   if (doc.contains("merge")) c.merge_policy = Get<std::string>(doc["merge"], "policy", "auto");
   if (doc.contains("train")) c.train_auto = Get<bool>(doc["train"], "auto", true);
+  if (doc.contains("history")) c.keep_versions = Get<long>(doc["history"], "keep_versions", 0);
   if (doc.contains("shared_context")) {
     const Json& sc = doc["shared_context"];
     c.context_keep = Get<long>(sc, "keep", c.context_keep);

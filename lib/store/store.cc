@@ -750,6 +750,24 @@ long Store::ContextCount(const std::string& robot) const {
   return n.ok() ? long(*n) : 0;
 }
 
+// ---- history ---------------------------------------------------------------------------------
+
+Result<long> Store::PruneVersions(const std::string& owner, const std::string& learner, long keep) {
+  if (keep < 1) return Status::InvalidArgument("keep at least one version");
+  std::lock_guard<std::mutex> lock(mu_);
+  long deleted = 0;
+  Status s = InTransaction(db_, [&] {
+    RMX_ASSIGN_OR_RETURN(int64_t max, Stmt(db_, "SELECT coalesce(max(version), 0) FROM models WHERE owner = ?1 AND learner = ?2")
+                                          .Bind(owner, learner).Scalar());
+    RMX_RETURN_IF_ERROR(Stmt(db_, "DELETE FROM models WHERE owner = ?1 AND learner = ?2 AND version <= ?3")
+                            .Bind(owner, learner, max - int64_t(keep)).Run());
+    deleted = long(sqlite3_changes(db_));
+    return Status::Ok();
+  }).Annotate("prune " + owner + "/" + learner);
+  if (!s.ok()) return s;
+  return deleted;
+}
+
 // ---- shared-context certainty scores ---------------------------------------------------------
 
 Status Store::PutCertainty(const CertaintyRecord& c, long keep_per_robot) {

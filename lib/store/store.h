@@ -84,6 +84,8 @@ class Store {
   Result<StoredModel> GetModel(const std::string& owner, const std::string& learner, uint64_t version) const;
   // Highest version number of (owner, learner), 0 when none.
   uint64_t MaxVersion(const std::string& owner, const std::string& learner) const;
+  // Deletes every version of (owner, learner) but the newest `keep` (keep >= 1); returns how many.
+  Result<long> PruneVersions(const std::string& owner, const std::string& learner, long keep);
   // The latest version of every (owner, learner); owner "" = all owners.
   std::vector<StoredModel> LatestModels(const std::string& owner = "") const;
   // The same rows with empty meta and payload (byte_size still set): cheap for listing.

@@ -111,7 +111,7 @@ TEST(Config, OnlyRobotIdIsRequired) {
 TEST(Config, ExplicitValuesOverrideDefaults) {
   Result<Config> r = ParseConfig(With(R"("domain": 232, "dds_config": "cyclone.xml", "store": "/tmp/a.db",
       "log_level": "debug", "liveliness_lease_ms": 100, "merge": {"policy": "off"},
-      "train": {"auto": false}, "publish": {"on_train": false})"));
+      "train": {"auto": false}, "publish": {"on_train": false}, "history": {"keep_versions": 3})"));
   ASSERT_TRUE(r.ok()) << r.status().ToString();
   EXPECT_EQ(r->domain, 232);
   EXPECT_EQ(r->dds_config, "cyclone.xml");
@@ -121,6 +121,18 @@ TEST(Config, ExplicitValuesOverrideDefaults) {
   EXPECT_EQ(r->merge_policy, "off");
   EXPECT_FALSE(r->train_auto);
   EXPECT_FALSE(r->publish_on_train);
+  EXPECT_EQ(r->keep_versions, 3);
+}
+
+TEST(Config, LearnerCorrespondenceParsesAndMustHoldNames) {
+  Result<Config> r = ParseConfig(With(R"("domains": {"arm": ["a"]}, "learners": [{"name": "q", "kind": "q-reuse",
+      "domain": "arm", "correspondence": {"shoulder_roll": "elbow_roll"}}])"));
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  EXPECT_EQ(r->learners[0].correspondence.at("shoulder_roll"), "elbow_roll");
+  Result<Config> bad = ParseConfig(With(R"("domains": {"arm": ["a"]}, "learners": [{"name": "q", "kind": "q-reuse",
+      "domain": "arm", "correspondence": {"shoulder_roll": 3}}])"));
+  ASSERT_FALSE(bad.ok());
+  EXPECT_NE(bad.status().message().find("correspondence"), std::string::npos) << bad.status().message();
 }
 
 TEST(Config, LearnerMergeFromDefaultsToAnyPeer) {

@@ -203,6 +203,24 @@ TEST_F(StoreTest, VersionsLatestAndHistory) {
   EXPECT_EQ(Ids(store->ModelHistory("robot-a", "color")), "robot-a/color@1 robot-a/color@2 robot-a/color@3");
 }
 
+TEST_F(StoreTest, PruneVersionsKeepsTheNewestOfOneLearnerOnly) {
+  auto st = OpenOrDie(Path());
+  for (uint64_t v = 1; v <= 5; v++) ASSERT_TRUE(st->PutModel(MakeWire("robot-a", "arm", v), true, "own").ok());
+  ASSERT_TRUE(st->PutModel(MakeWire("robot-a", "other", 1), true, "own").ok());
+  ASSERT_TRUE(st->PutModel(MakeWire("robot-b", "arm", 1), false, "received").ok());
+  auto n = st->PruneVersions("robot-a", "arm", 2);
+  ASSERT_TRUE(n.ok()) << n.status().ToString();
+  EXPECT_EQ(*n, 3);
+  EXPECT_FALSE(st->GetModel("robot-a", "arm", 3).ok());
+  EXPECT_TRUE(st->GetModel("robot-a", "arm", 4).ok());
+  EXPECT_TRUE(st->GetModel("robot-a", "arm", 5).ok());
+  EXPECT_EQ(st->MaxVersion("robot-a", "arm"), 5u);
+  EXPECT_TRUE(st->GetModel("robot-a", "other", 1).ok());
+  EXPECT_TRUE(st->GetModel("robot-b", "arm", 1).ok());
+  EXPECT_EQ(*st->PruneVersions("robot-a", "arm", 2), 0);  // nothing more to prune
+  EXPECT_EQ(st->PruneVersions("robot-a", "arm", 0).status().code(), Code::kInvalidArgument);
+}
+
 TEST_F(StoreTest, LatestModelsHoldsTheHighestVersionPerOwnerAndLearnerInOrder) {
   auto store = OpenOrDie(Path());
   ASSERT_TRUE(store);
