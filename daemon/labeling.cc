@@ -100,12 +100,13 @@ Daemon::Reply Daemon::CmdTeach(const core::Bytes& body) {
   long published = 0, failed = 0;
   Json counts = Json::object();
   for (size_t i = 0; i < predictions.size(); i++) {
-    if (!predictions[i].ok()) {
+    if (!predictions[i].status.ok()) {
       failed++;
       continue;
     }
-    net::LabelMsg m{config_.robot_id, rows.context_ids[i], predictions[i]->label,
-                    std::clamp(predictions[i]->certainty, 0.0, 1.0), model.provenance.chain_depth, label_body};
+    const core::Prediction& p = predictions[i].prediction;
+    net::LabelMsg m{config_.robot_id, rows.context_ids[i], p.label, std::clamp(p.certainty, 0.0, 1.0),
+                    model.provenance.chain_depth, label_body};
     if (!bus_ || !bus_->PublishLabel(m).ok()) {
       failed++;
       continue;

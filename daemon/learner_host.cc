@@ -240,20 +240,6 @@ Result<core::WireModel> LearnerHost::Commit(const std::string& name, const core:
   return StoreSnapshot(name, &provenance);
 }
 
-Result<std::vector<Result<core::Prediction>>> LearnerHost::Predict(const std::string& name, const core::Dataset& rows) const {
-  auto it = learners_.find(name);
-  if (it == learners_.end()) return Status::NotFound("no learner named '" + name + "'");
-  if (!it->second.learner->Trained()) return Status::FailedPrecondition("learner " + name + " is not trained yet");
-  RMX_ASSIGN_OR_RETURN(core::Dataset ordered, Reorder(name, it->second.inputs, rows));
-  RMX_ASSIGN_OR_RETURN(core::Dataset data, LearnerInputs(it->second, ordered));
-  std::vector<Result<core::Prediction>> out;
-  out.reserve(size_t(data.size()));
-  for (long i = 0; i < data.size(); i++)
-    out.push_back(it->second.learner->Predict({data.context_ids.empty() ? "" : data.context_ids[size_t(i)], data.features,
-                                               data.x.row(i).transpose()}));
-  return out;
-}
-
 Result<core::WireModel> LearnerHost::Latest(const std::string& name) const {
   RMX_ASSIGN_OR_RETURN(store::StoredModel m, store_->LatestModel(robot_id_, name));
   return m.wire;

@@ -79,9 +79,6 @@ class LearnerHost {
   // learner unchanged on failure (kInvalidArgument for a batch it cannot use).
   Status Fit(const std::string& name, const core::Dataset& data);
   Result<core::WireModel> Commit(const std::string& name, const core::Provenance& provenance);
-  // The learner's prediction for each row (by name onto its inputs); a row it cannot predict holds
-  // its error. kNotFound for an unknown learner, kFailedPrecondition when it is not trained.
-  Result<std::vector<Result<core::Prediction>>> Predict(const std::string& name, const core::Dataset& rows) const;
 
   // The latest stored own version; kNotFound when never trained.
   Result<core::WireModel> Latest(const std::string& name) const;
@@ -90,8 +87,9 @@ class LearnerHost {
   // For regressors (learn::Task::kRegression): each row's label is its true value as a decimal
   // number ("" = unlabelled). kInvalidArgument naming the row for a label that is not a number.
   Result<RegressionOutcome> EvaluateRegression(const std::string& name, const core::Dataset& rows) const;
-  // Every row's prediction (a row that cannot be predicted carries its error).
-  // kFailedPrecondition before training; kInvalidArgument when an input is missing.
+  // The learner's prediction for each row (by name onto its inputs); a row it cannot predict carries
+  // its error. kNotFound for an unknown learner, kFailedPrecondition when it is not trained,
+  // kInvalidArgument when an input is missing.
   Result<std::vector<RowPrediction>> Predict(const std::string& name, const core::Dataset& rows) const;
   // The learner kind's task, and its feature space (what its models consume; may be empty before
   // training).

@@ -63,7 +63,8 @@ uint64_t Mix(uint64_t seed, uint64_t stream) {
   return x ^ (x >> 31);
 }
 
-std::string JoinNames(const std::vector<std::string>& names) {
+// Like JoinNames, abbreviated for the 64 elevation names.
+std::string ShortNames(const std::vector<std::string>& names) {
   if (names.size() > 4)
     return "{" + names.front() + ",...," + names.back() + "} (" + std::to_string(names.size()) + ")";
   std::string out = "{";
@@ -279,8 +280,8 @@ Status TraversabilityLearner::Train(const core::Dataset& batch) {
     return Status::InvalidArgument("a traversability learner takes " + std::to_string(kTraversabilityInputs) +
                                    " elevations (one 8x8 segment), got " + std::to_string(inputs.size()) + " inputs");
   if (batch.features != inputs)
-    return Status::InvalidArgument("batch features " + JoinNames(batch.features) + " do not match the inputs " +
-                                   JoinNames(inputs));
+    return Status::InvalidArgument("batch features " + ShortNames(batch.features) + " do not match the inputs " +
+                                   ShortNames(inputs));
 
   std::vector<long> rows;
   std::vector<double> costs;
@@ -366,8 +367,8 @@ double TraversabilityLearner::merged_theta() const { return teacher_ ? teacher_-
 
 Result<core::Prediction> TraversabilityLearner::Predict(const core::Observation& obs) const {
   if (!obs.features.empty() && obs.features != inputs_)
-    return Status::InvalidArgument("observation features " + JoinNames(obs.features) + " do not match the inputs " +
-                                   JoinNames(inputs_));
+    return Status::InvalidArgument("observation features " + ShortNames(obs.features) + " do not match the inputs " +
+                                   ShortNames(inputs_));
   RMX_ASSIGN_OR_RETURN(TerrainAssessment own, AssessOwn(obs.x));
   core::Prediction p;
   CostSelection pick{false, own.cost, own.a};
@@ -418,11 +419,11 @@ Status TraversabilityLearner::Restore(const core::Model& model) {
   auto decoded = DecodePayload(model.payload);
   if (!decoded.ok()) return decoded.status().Annotate("traversability model");
   if (decoded->inputs != model.feature_space)
-    return Status::Corrupt("traversability model: payload inputs " + JoinNames(decoded->inputs) +
-                           " differ from its feature space " + JoinNames(model.feature_space));
+    return Status::Corrupt("traversability model: payload inputs " + ShortNames(decoded->inputs) +
+                           " differ from its feature space " + ShortNames(model.feature_space));
   if (!ctx_.inputs.empty() && decoded->inputs != ctx_.inputs)
-    return Status::InvalidArgument("traversability model's feature space " + JoinNames(decoded->inputs) +
-                                   " does not match this learner's inputs " + JoinNames(ctx_.inputs));
+    return Status::InvalidArgument("traversability model's feature space " + ShortNames(decoded->inputs) +
+                                   " does not match this learner's inputs " + ShortNames(ctx_.inputs));
   inputs_ = std::move(decoded->inputs);
   own_ = std::move(decoded->own);
   teacher_ = std::move(decoded->teacher);
@@ -450,8 +451,8 @@ Result<MergeReport> TraversabilityLearner::Merge(const core::Model& peer, const 
   if (decoded->inputs != peer.feature_space)
     return Status::Corrupt("peer model " + peer_id + ": payload inputs differ from its feature space");
   if (!inputs_.empty() && decoded->inputs != inputs_)
-    return Status::InvalidArgument("peer model " + peer_id + " has features " + JoinNames(decoded->inputs) +
-                                   ", this learner " + JoinNames(inputs_));
+    return Status::InvalidArgument("peer model " + peer_id + " has features " + ShortNames(decoded->inputs) +
+                                   ", this learner " + ShortNames(inputs_));
 
   MergeReport report;
   report.provenance = provenance_;
