@@ -1,4 +1,4 @@
-// ChunkServer and ChunkFetcher over two in-process buses on domain 75 (rmx's loopback config):
+// ChunkServer and ChunkFetcher over two in-process buses on domains 75-77 (rmx's loopback config):
 // reassembly into the same envelope, a second version fetching only the chunks that changed, and a
 // transfer resumed from the chunks a store kept when the first fetcher went away.
 #include <gtest/gtest.h>
@@ -16,7 +16,14 @@
 namespace rmx::sync {
 namespace {
 
-constexpr int kDomain = 75;
+// ctest runs each test in its own process, two at a time: each test gets its own domain (75..77) so
+// that two of them never talk to each other's robot-a and robot-b.
+int TestDomain() {
+  const std::string name = ::testing::UnitTest::GetInstance()->current_test_info()->name();
+  if (name.rfind("Reassembles", 0) == 0) return 75;
+  if (name.rfind("AFetcher", 0) == 0) return 76;
+  return 77;
+}
 
 // Forwards chunk traffic to whichever server or fetcher is plugged in.
 class Relay : public net::BusHandler {
@@ -64,8 +71,8 @@ class ChunkedTransferTest : public ::testing::Test {
     auto s = store::Store::Open(dir_ + "/b.db");
     ASSERT_TRUE(s.ok()) << s.status().ToString();
     store_ = std::move(s).value();
-    auto a = net::Bus::Open({"robot-a", kDomain, "", 2000}, &relay_a_);
-    auto b = net::Bus::Open({"robot-b", kDomain, "", 2000}, &relay_b_);
+    auto a = net::Bus::Open({"robot-a", TestDomain(), "", 2000}, &relay_a_);
+    auto b = net::Bus::Open({"robot-b", TestDomain(), "", 2000}, &relay_b_);
     ASSERT_TRUE(a.ok() && b.ok());
     bus_a_ = std::move(a).value();
     bus_b_ = std::move(b).value();
