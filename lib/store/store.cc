@@ -50,7 +50,10 @@ CREATE TABLE IF NOT EXISTS certainties(
   stamp_ms INTEGER NOT NULL, prediction REAL NOT NULL, certainty REAL NOT NULL,
   PRIMARY KEY(robot, learner, context_id));
 CREATE INDEX IF NOT EXISTS certainties_by_seq ON certainties(robot, seq);
+CREATE TABLE IF NOT EXISTS chunks(digest TEXT PRIMARY KEY, data BLOB NOT NULL, stored_at_ms INTEGER NOT NULL);
 )sql";
+constexpr const char* kChunksTable =
+    "CREATE TABLE IF NOT EXISTS chunks(digest TEXT PRIMARY KEY, data BLOB NOT NULL, stored_at_ms INTEGER NOT NULL)";
 // Every table and the schema version that introduced it.
 struct Table {
   const char* name;
@@ -233,13 +236,12 @@ Status Prepare(sqlite3* db) {
     if (!row || st.Text(0) != "wal") return Status::Io("cannot switch the store to WAL mode");
   }
   RMX_RETURN_IF_ERROR(Exec(db, "PRAGMA synchronous = FULL; PRAGMA foreign_keys = ON"));
-  // Chunks of large models (chunked transfer), added without a schema bump: stores written before
-  // it gain the empty table, and older builds ignore it.
-  RMX_RETURN_IF_ERROR(Exec(db, "CREATE TABLE IF NOT EXISTS chunks(digest TEXT PRIMARY KEY, data BLOB NOT NULL, "
-                               "stored_at_ms INTEGER NOT NULL)"));
-  if (version == kSchemaVersion) return Status::Ok();
+  // Chunks of large models (chunked transfer) came without a schema bump: a current store written
+  // before them gains the empty table. Never in a fresh file outside the transaction below: a crash
+  // between the two would leave a file that is neither empty nor stamped as ours.
+  if (version == kSchemaVersion) return Exec(db, kChunksTable);
   // A fresh file gets every table; an older store the ones added since (kSchema only creates what
-  // is missing).
+  // is missing), in one transaction with the stamp.
   return InTransaction(db, [&] {
     RMX_RETURN_IF_ERROR(Exec(db, kSchema));
     // Pragmas cannot take bound parameters; these are compile-time constants.
