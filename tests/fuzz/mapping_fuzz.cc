@@ -2,7 +2,7 @@
 // paired shared-context observations with the peer, and a proposal of ours to it is kept pending, so
 // proposals, accepts, counter-proposals and rejections all reach their decoders.
 // Input: state u32 (any value, as on the wire), version u8, direction u8 (bit 0: we are the
-// proposer), kind selector u8 (object-svm or other), then the CBOR body (the rest).
+// proposer), kind selector u8 (object-svm, q-reuse, traversability or property), then the CBOR body (the rest).
 #include <unistd.h>
 
 #include <cstddef>
@@ -11,6 +11,7 @@
 #include <string>
 
 #include "fuzz/fuzz_input.h"
+#include "learn/registry.h"
 #include "negotiator.h"
 
 namespace {
@@ -22,12 +23,19 @@ struct World {
   std::unique_ptr<store::Store> store;
   daemon::Stats stats;
   std::unique_ptr<daemon::Executor> control;
+  learn::Registry registry;
   std::unique_ptr<daemon::Negotiator> negotiator;
 
   World() {
     config.robot_id = "me";
     config.mapping_min_pairs = 3;
     config.negotiation_timeout_ms = 600000;
+    for (const char* kind : {"q-reuse", "traversability"}) {
+      core::LearnerConfig l;
+      l.name = kind;
+      l.kind = kind;
+      config.learners.push_back(l);
+    }
     // tmpfs: the store commits with fsync, which would dominate the run on a disk.
     const std::string dir = access("/dev/shm", W_OK) == 0 ? "/dev/shm" : "/tmp";
     const std::string path = dir + "/rmx-mapping-fuzz-" + std::to_string(getpid()) + ".db";
@@ -42,9 +50,15 @@ struct World {
       (void)store->PutContext({"peer", id, i, {"color:warm", "color:cold"}, {a, b}}, 1000);
     }
     control = std::make_unique<daemon::Executor>("control");
+    learn::RegisterBuiltinKinds(registry);
+    // The names both sides declare for the q-reuse (names) method; traversability (kappa) proposals
+    // are decoded against the empty certainty evidence.
+    daemon::Negotiator::Names names{
+        [](const std::string&) { return std::vector<std::string>{"shoulder_pitch", "a:none", "a:shoulder_pitch+"}; },
+        [](const std::string&, const std::string&) { return std::vector<std::string>{"shoulder_pitch", "a:none"}; }};
     negotiator = std::make_unique<daemon::Negotiator>(
-        &config, store.get(), &stats, control.get(), [](const net::MappingMsg&) { return Status::Ok(); },
-        [](const core::Mapping&) {});
+        &config, store.get(), &stats, control.get(), &registry, names,
+        [](const net::MappingMsg&) { return Status::Ok(); }, [](const core::Mapping&) {});
   }
 };
 
@@ -59,7 +73,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   m.state = net::MappingState(in.U32());
   m.version = in.U8();
   const bool ours = in.U8() & 1;
-  m.learner_kind = (in.U8() & 1) ? "object-svm" : "q-reuse";
+  static const char* const kKinds[] = {"object-svm", "q-reuse", "traversability", "property"};
+  m.learner_kind = kKinds[in.U8() % 4];
   m.proposer = ours ? "me" : "peer";
   m.responder = ours ? "peer" : "me";
   m.body = in.Rest();
