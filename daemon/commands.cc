@@ -75,6 +75,7 @@ void Daemon::HandleCommand(const net::CommandMsg& cmd) {
       {"ingest", &Daemon::CmdIngest, true},   {"eval", &Daemon::CmdEval, true},
       {"observe", &Daemon::CmdObserve, true}, {"mappings", &Daemon::CmdMappings, false},
       {"teach", &Daemon::CmdTeach, true},     {"predict", &Daemon::CmdPredict, true},
+      {"transfers", &Daemon::CmdTransfers, false},
   };
   for (const Verb& v : kVerbs) {
     if (cmd.verb != v.name) continue;
@@ -184,7 +185,14 @@ Daemon::Reply Daemon::CmdStats(const core::Bytes&) {
   const double uptime = std::chrono::duration<double>(std::chrono::steady_clock::now() - started_).count();
   return core::ToCbor({{"robot_id", config_.robot_id}, {"uptime_s", uptime}, {"store", config_.store},
                        {"dds_config", bus_ ? bus_->config_source() : ""}, {"domain", config_.domain},
-                       {"peers_alive", alive}, {"counters", counters}, {"learners", learners}});
+                       {"peers_alive", alive}, {"counters", counters}, {"learners", learners},
+                       {"transfers", transfer_->Report()}});
+}
+
+Daemon::Reply Daemon::CmdTransfers(const core::Bytes&) {
+  Json reply = transfer_->Report();
+  reply["robot_id"] = config_.robot_id;
+  return core::ToCbor(reply);
 }
 
 Daemon::Reply Daemon::CmdTrain(const core::Bytes& body) {

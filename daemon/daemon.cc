@@ -57,7 +57,7 @@ Daemon::Daemon(core::Config config, std::unique_ptr<store::Store> store)
   learn_ = std::make_unique<Executor>("learn");
   control_ = std::make_unique<Executor>("control");
   transfer_ = std::make_unique<Transfer>(config_, store_.get(), &stats_, [this](core::WireModel&& w) {
-    control_->Post([this, w = std::move(w)] { IntakeModel(w); });
+    control_->Post([this, w = std::move(w)] { transfer_->Verify(w, [&] { IntakeModel(w); }); });
   });
 }
 

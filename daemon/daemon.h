@@ -74,6 +74,7 @@ class Daemon : public net::BusHandler {
   Reply CmdModels(const core::Bytes& args);
   Reply CmdShow(const core::Bytes& args);
   Reply CmdStats(const core::Bytes& args);
+  Reply CmdTransfers(const core::Bytes& args);  // in-flight and recent chunked transfers (transfer.h)
   Reply CmdTrain(const core::Bytes& args);
   Reply CmdPublish(const core::Bytes& args);
   Reply CmdIngest(const core::Bytes& args);

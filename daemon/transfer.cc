@@ -1,9 +1,25 @@
 #include "transfer.h"
 
+#include <map>
+
 namespace rmx::daemon {
+namespace {
+
+sync::TransferBook::Options BookOptions() {
+  sync::TransferBook::Options o;
+  o.stall_ms = 5000;  // the fetcher re-asks after 1 s; five seconds without a chunk is worth showing
+  return o;
+}
+
+}  // namespace
 
 Transfer::Transfer(const core::Config& config, store::Store* store, Stats* stats, Deliver deliver)
-    : config_(config), store_(store), stats_(stats), deliver_(std::move(deliver)), min_bytes_(config.chunked_min_bytes) {}
+    : config_(config),
+      store_(store),
+      stats_(stats),
+      deliver_(std::move(deliver)),
+      min_bytes_(config.chunked_min_bytes),
+      book_(BookOptions()) {}
 
 Transfer::~Transfer() { Detach(); }
 
@@ -15,8 +31,10 @@ void Transfer::Attach(net::Bus* bus) {
   auto held = [store = store_](const std::string& owner, const std::string& learner, uint64_t version) {
     return store->MaxVersion(owner, learner) >= version;  // this version or a newer one is held
   };
-  auto fetcher = std::make_unique<sync::ChunkFetcher>(bus, store_, sync::FetcherOptions{config_.robot_id}, held,
-                                                      deliver_, count);
+  sync::FetcherOptions fo;
+  fo.robot_id = config_.robot_id;
+  fo.deliver_reports_outcome = true;  // deliver_ posts to the intake, which reports through Verify
+  auto fetcher = std::make_unique<sync::ChunkFetcher>(bus, store_, fo, held, deliver_, count, &book_);
   std::lock_guard<std::mutex> lock(mu_);
   server_ = std::move(server);
   fetcher_ = std::move(fetcher);
@@ -53,6 +71,47 @@ void Transfer::OnChunkRequest(net::ChunkRequestMsg&& r) {
 void Transfer::OnChunk(net::ChunkMsg&& c) {
   std::lock_guard<std::mutex> lock(mu_);
   if (fetcher_) fetcher_->OnChunk(std::move(c));
+}
+
+void Transfer::Verify(const core::WireModel& wire, const std::function<void()>& intake) {
+  auto drops = [this] {
+    std::map<std::string, uint64_t> d;
+    for (const auto& [k, v] : stats_->Snapshot())
+      if (k.rfind("models_dropped/", 0) == 0) d[k.substr(15)] = v;
+    return d;
+  };
+  const auto before = drops();
+  intake();  // on the control executor, the only one that takes models in: a new drop is this one's
+  std::string reason;
+  for (const auto& [k, v] : drops())
+    if (v > (before.count(k) ? before.at(k) : 0)) reason = k;
+  if (!reason.empty()) book_.Failed(wire.owner, wire.learner, wire.version, "dropped at intake: " + reason);
+  else if (store_->MaxVersion(wire.owner, wire.learner) >= wire.version) book_.Done(wire.owner, wire.learner, wire.version);
+  else book_.Failed(wire.owner, wire.learner, wire.version, "not stored");
+}
+
+core::Json Transfer::Report() const {
+  core::Json in = core::Json::array(), out = core::Json::array();
+  size_t flying = 0;
+  for (const auto& r : book_.Snapshot()) {
+    flying += r.finished_ms == 0;
+    in.push_back({{"owner", r.owner}, {"learner", r.learner}, {"kind", r.kind}, {"version", r.version},
+                  {"bytes_total", r.bytes_total}, {"bytes_held", r.bytes_held}, {"bytes_reused", r.bytes_reused},
+                  {"chunks_total", r.chunks_total}, {"chunks_held", r.chunks_held}, {"fraction", r.Fraction()},
+                  {"bytes_per_s", r.bytes_per_s}, {"eta_s", r.eta_s < 0 ? core::Json(nullptr) : core::Json(r.eta_s)},
+                  {"started_ms", r.started_ms}, {"last_progress_ms", r.last_progress_ms},
+                  {"finished_ms", r.finished_ms}, {"state", r.state}, {"reason", r.reason}});
+  }
+  std::vector<sync::ServedRow> served;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    if (server_) served = server_->Served();
+  }
+  for (const auto& s : served)
+    out.push_back({{"requester", s.requester}, {"model", s.model}, {"chunks_sent", s.chunks_sent},
+                   {"bytes_sent", s.bytes_sent}, {"chunks_queued", s.chunks_queued}, {"bytes_queued", s.bytes_queued},
+                   {"last_request_ms", s.last_request_ms}, {"last_sent_ms", s.last_sent_ms}});
+  return {{"in_flight", flying}, {"incoming", in}, {"outgoing", out}};
 }
 
 }  // namespace rmx::daemon

@@ -2,19 +2,23 @@
 // (sync::ChunkServer, within the per-peer budget of transfer.peer_budget_bytes_per_s); peers'
 // manifests are fetched chunk by chunk (sync::ChunkFetcher) and the reassembled envelope goes to the
 // same intake as a model received whole. Created before the bus; Attach() once the bus exists,
-// Detach() before it goes. The On* calls may come from the bus thread at any time. Thread-safe.
+// Detach() before it goes. The On* calls may come from the bus thread at any time. Each incoming
+// transfer's progress is kept in a sync::TransferBook (Report(): the `transfers` verb, stats).
+// Thread-safe.
 #pragma once
 
 #include <functional>
 #include <memory>
 #include <mutex>
 
+#include "core/cbor.h"
 #include "core/config.h"
 #include "net/bus.h"
 #include "stats.h"
 #include "store/store.h"
 #include "sync/chunk_fetcher.h"
 #include "sync/chunk_server.h"
+#include "sync/transfer_book.h"
 
 namespace rmx::daemon {
 
@@ -36,13 +40,20 @@ class Transfer {
   void OnChunkRequest(net::ChunkRequestMsg&& r);
   void OnChunk(net::ChunkMsg&& c);
 
+  // Runs `intake` on a reassembled envelope (the daemon's model intake, which counts a drop as
+  // models_dropped/<reason>) and records the transfer as done, or failed with that reason.
+  void Verify(const core::WireModel& wire, const std::function<void()>& intake);
+  // {"incoming": [per transfer], "outgoing": [per requester], "in_flight": n}; see docs/wire.md.
+  core::Json Report() const;
+
  private:
   const core::Config& config_;
   store::Store* store_;
   Stats* stats_;
   Deliver deliver_;
   const uint64_t min_bytes_;
-  std::mutex mu_;
+  sync::TransferBook book_;
+  mutable std::mutex mu_;
   std::unique_ptr<sync::ChunkServer> server_;
   std::unique_ptr<sync::ChunkFetcher> fetcher_;
 };

@@ -2,7 +2,7 @@ file(GLOB rmxctl_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/rmxctl/*.cc)
 if(rmxctl_srcs)
   add_executable(rmxctl ${rmxctl_srcs})
   target_include_directories(rmxctl PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-  target_link_libraries(rmxctl PRIVATE rmx_net rmx_features rmx_core CLI11::CLI11)
+  target_link_libraries(rmxctl PRIVATE rmx_net rmx_features rmx_core rmx_progress CLI11::CLI11)
 endif()
 
 # Test utility: publishes valid or deliberately broken models (used by the integration tests).

@@ -73,7 +73,7 @@ N BuildSchema() {
       {"publish", N::Object("Publishing.", {
           {"on_train", N::Bool("Publish each new model version as soon as it is stored.").Default("true")},
       }).Default("{}")},
-      {"transfer", N::Object("Model transfer (docs/wire.md#chunked-model-transfer).", {
+      {"transfer", N::Object("Model transfer (docs/wire.md#chunked-model-transfer). The progress of chunked transfers (held/total, rate, time left, state) is shown by `rmxctl transfers` and `rmxctl watch`.", {
           {"chunked_min_bytes", N::Int("Models whose envelope is at least this large travel as a manifest plus content-addressed chunks (a receiver fetches only the chunks it lacks); smaller ones as one rmx/Model sample.", 0, 9.0e15).Default("1048576")},
           {"peer_budget_bytes_per_s", N::Int("Bandwidth this robot spends sending chunks to any one peer, in bytes per second; 0 = unlimited.", 0, 9.0e15).Default("0")},
       }).Default("{}")},

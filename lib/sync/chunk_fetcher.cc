@@ -9,13 +9,14 @@ namespace rmx::sync {
 using Clock = std::chrono::steady_clock;
 
 ChunkFetcher::ChunkFetcher(net::Bus* bus, store::Store* store, FetcherOptions options, Held held, Deliver deliver,
-                           Counter count)
+                           Counter count, TransferBook* book)
     : bus_(bus),
       store_(store),
       options_(std::move(options)),
       held_(std::move(held)),
       deliver_(std::move(deliver)),
-      count_(std::move(count)) {
+      count_(std::move(count)),
+      book_(book) {
   thread_ = std::thread([this] { Run(); });
 }
 
@@ -89,6 +90,9 @@ void ChunkFetcher::HandleManifest(net::ManifestMsg&& m) {
     count_("manifests_dropped/malformed", 1);
     spdlog::warn("dropped manifest {}: {} digests, {} sizes summing to {} of {} bytes", id, m.digests.size(),
                  m.sizes.size(), sum, m.payload_bytes);
+    if (book_)
+      book_->Failed(m.owner, m.learner, m.version,
+                    m.payload_bytes > options_.max_payload_bytes ? "manifest over the size limit" : "malformed manifest");
     return;
   }
   if (held_(m.owner, m.learner, m.version)) return;
@@ -100,19 +104,26 @@ void ChunkFetcher::HandleManifest(net::ManifestMsg&& m) {
       it->second.last_progress = Clock::now();
       return;
     }
+    if (book_ && it->second.manifest.version != m.version)
+      book_->Failed(m.owner, m.learner, it->second.manifest.version, "superseded by version " + std::to_string(m.version));
   }
   Transfer t;
   uint64_t reused = 0;
   for (size_t i = 0; i < m.digests.size(); i++) {
-    if (store_->HasChunk(m.digests[i])) reused += m.sizes[i];
+    t.positions[m.digests[i]]++;
+    if (store_->HasChunk(m.digests[i])) reused += m.sizes[i], t.chunks_held++;
     else t.missing.insert(m.digests[i]);
   }
+  t.bytes_held = reused;
   count_("manifests_received", 1);
   count_("chunk_bytes_reused", reused);
   spdlog::info("manifest {}: {} bytes in {} chunks, {} missing ({} bytes held)", id, m.payload_bytes, m.digests.size(),
                t.missing.size(), reused);
   t.manifest = std::move(m);
   t.last_progress = Clock::now();
+  if (book_)
+    book_->Begin(t.manifest.owner, t.manifest.learner, t.manifest.kind, t.manifest.version, t.manifest.payload_bytes,
+                 t.manifest.digests.size(), t.bytes_held, t.chunks_held);
   if (t.missing.empty()) return Complete(std::move(t));
   Request(t);
   pending_[key] = std::move(t);
@@ -156,12 +167,24 @@ void ChunkFetcher::HandleChunks(std::vector<net::ChunkMsg>&& chunks) {
     return;  // asked again after retry_ms
   }
   const auto now = Clock::now();
+  std::set<Key> progressed;
   for (const auto& [digest, data] : keep) {
     count_("chunks_received", 1);
     count_("chunk_bytes_received", data.size());
     for (auto& [k, t] : pending_)
-      if (t.missing.erase(digest)) t.last_progress = now;
+      if (t.missing.erase(digest)) {
+        t.last_progress = now;
+        const uint64_t n = t.positions[digest];
+        t.chunks_held += n;
+        t.bytes_held += n * data.size();
+        progressed.insert(k);
+      }
   }
+  if (book_)
+    for (const Key& k : progressed) {
+      const Transfer& t = pending_.at(k);
+      book_->Held(t.manifest.owner, t.manifest.learner, t.manifest.version, t.bytes_held, t.chunks_held);
+    }
   for (auto it = pending_.begin(); it != pending_.end();) {
     if (it->second.missing.empty()) {
       Transfer done = std::move(it->second);
@@ -175,6 +198,7 @@ void ChunkFetcher::HandleChunks(std::vector<net::ChunkMsg>&& chunks) {
 
 void ChunkFetcher::Complete(Transfer&& t) {
   const net::ManifestMsg& m = t.manifest;
+  if (book_) book_->Verifying(m.owner, m.learner, m.version);
   core::WireModel w{m.owner, m.learner, m.kind, m.version, m.schema, m.checksum, m.meta, {}};
   w.payload.reserve(m.payload_bytes);
   for (const auto& d : m.digests) {
@@ -183,6 +207,12 @@ void ChunkFetcher::Complete(Transfer&& t) {
       count_("chunks_lost", 1);
       Transfer again = std::move(t);
       again.missing.insert(d);
+      again.chunks_held -= std::min(again.chunks_held, again.positions[d]);
+      for (size_t i = 0; i < again.manifest.digests.size(); i++)
+        if (again.manifest.digests[i] == d) again.bytes_held -= std::min<uint64_t>(again.bytes_held, again.manifest.sizes[i]);
+      if (book_)
+        book_->Held(again.manifest.owner, again.manifest.learner, again.manifest.version, again.bytes_held,
+                    again.chunks_held);
       Request(again);
       pending_[{again.manifest.owner, again.manifest.learner}] = std::move(again);
       return;
@@ -190,7 +220,10 @@ void ChunkFetcher::Complete(Transfer&& t) {
     w.payload.insert(w.payload.end(), chunk->begin(), chunk->end());
   }
   count_("chunked_models_assembled", 1);
+  const std::string owner = m.owner, learner = m.learner;
+  const uint64_t version = m.version;
   deliver_(std::move(w));
+  if (book_ && !options_.deliver_reports_outcome) book_->Done(owner, learner, version);
 }
 
 }  // namespace rmx::sync

@@ -20,6 +20,7 @@
 #include "net/bus.h"
 #include "store/store.h"
 #include "sync/chunk_server.h"
+#include "sync/transfer_book.h"
 
 namespace rmx::sync {
 
@@ -27,6 +28,9 @@ struct FetcherOptions {
   std::string robot_id;
   int retry_ms = 1000;                       // re-ask for missing chunks after this long without one
   uint64_t max_payload_bytes = uint64_t(1) << 30;  // larger manifests are dropped
+  // With a TransferBook: false = a transfer is done once `deliver` returns; true = whoever `deliver`
+  // hands the envelope to verifies it later and reports Done/Failed to the book itself.
+  bool deliver_reports_outcome = false;
 };
 
 class ChunkFetcher {
@@ -34,8 +38,9 @@ class ChunkFetcher {
   // True when (owner, learner, version) is already stored: its manifest is ignored.
   using Held = std::function<bool(const std::string& owner, const std::string& learner, uint64_t version)>;
   using Deliver = std::function<void(core::WireModel&& wire)>;
-  // `bus` and `store` must outlive the fetcher.
-  ChunkFetcher(net::Bus* bus, store::Store* store, FetcherOptions options, Held held, Deliver deliver, Counter count);
+  // `bus`, `store` and `book` (optional: progress accounting) must outlive the fetcher.
+  ChunkFetcher(net::Bus* bus, store::Store* store, FetcherOptions options, Held held, Deliver deliver, Counter count,
+               TransferBook* book = nullptr);
   ~ChunkFetcher();
   ChunkFetcher(const ChunkFetcher&) = delete;
   ChunkFetcher& operator=(const ChunkFetcher&) = delete;
@@ -50,6 +55,8 @@ class ChunkFetcher {
   struct Transfer {
     net::ManifestMsg manifest;
     std::set<std::string> missing;
+    std::map<std::string, uint64_t> positions;  // digest -> how often it occurs in the payload
+    uint64_t bytes_held = 0, chunks_held = 0;   // counted per position
     std::chrono::steady_clock::time_point last_progress;
   };
   using Key = std::pair<std::string, std::string>;  // owner, learner
@@ -65,6 +72,7 @@ class ChunkFetcher {
   Held held_;
   Deliver deliver_;
   Counter count_;
+  TransferBook* book_;
   mutable std::mutex mu_;
   std::condition_variable cv_;
   std::deque<std::variant<net::ManifestMsg, net::ChunkMsg>> queue_;

@@ -7,6 +7,13 @@ namespace rmx::sync {
 
 using Clock = std::chrono::steady_clock;
 
+namespace {
+int64_t WallMs() {
+  return std::chrono::duration_cast<std::chrono::milliseconds>(std::chrono::system_clock::now().time_since_epoch())
+      .count();
+}
+}  // namespace
+
 ChunkServer::ChunkServer(net::Bus* bus, ServerOptions options, Counter count)
     : bus_(bus), options_(options), count_(std::move(count)) {
   thread_ = std::thread([this] { Run(); });
@@ -52,6 +59,8 @@ void ChunkServer::OnRequest(net::ChunkRequestMsg&& r) {
   std::lock_guard<std::mutex> lock(mu_);
   last_activity_ = Clock::now();
   Peer& p = peers_[r.requester];
+  p.model = core::ModelId(r.owner, r.learner, r.version);
+  p.last_request_ms = WallMs();
   for (auto& d : r.digests) {
     if (!index_.count(d)) {
       count_("chunks_unknown_requested", 1);
@@ -65,6 +74,21 @@ void ChunkServer::OnRequest(net::ChunkRequestMsg&& r) {
 uint64_t ChunkServer::bytes_served() const {
   std::lock_guard<std::mutex> lock(mu_);
   return bytes_served_;
+}
+
+std::vector<ServedRow> ChunkServer::Served() const {
+  std::lock_guard<std::mutex> lock(mu_);
+  std::vector<ServedRow> rows;
+  for (const auto& [id, p] : peers_) {
+    ServedRow r{id, p.model, p.chunks_sent, p.bytes_sent, uint64_t(p.queue.size()), 0, p.last_request_ms, p.last_sent_ms};
+    for (const auto& d : p.queue)
+      if (auto it = index_.find(d); it != index_.end()) r.bytes_queued += it->second.size;
+    rows.push_back(std::move(r));
+  }
+  std::stable_sort(rows.begin(), rows.end(), [](const ServedRow& a, const ServedRow& b) {
+    return std::max(a.last_request_ms, a.last_sent_ms) > std::max(b.last_request_ms, b.last_sent_ms);
+  });
+  return rows;
 }
 
 int64_t ChunkServer::IdleMs() const {
@@ -129,6 +153,11 @@ void ChunkServer::Run() {
       continue;  // the requester asks again when it sees no progress
     }
     bytes_served_ += slice.size;
+    if (auto it = peers_.find(requester); it != peers_.end()) {
+      it->second.chunks_sent++;
+      it->second.bytes_sent += slice.size;
+      it->second.last_sent_ms = WallMs();
+    }
     count_("chunks_sent", 1);
     count_("chunk_bytes_sent", slice.size);
   }

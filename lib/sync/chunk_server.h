@@ -14,6 +14,7 @@
 #include <thread>
 #include <unordered_map>
 #include <unordered_set>
+#include <vector>
 
 #include "core/chunking.h"
 #include "core/model.h"
@@ -30,6 +31,15 @@ struct ServerOptions {
   core::ChunkParams params;
 };
 
+// What one requester has been sent (rmxctl transfers, the sending side).
+struct ServedRow {
+  std::string requester;
+  std::string model;            // owner/learner@version of its latest request
+  uint64_t chunks_sent = 0, bytes_sent = 0;
+  uint64_t chunks_queued = 0, bytes_queued = 0;  // asked for, not sent yet (paced by the budget)
+  int64_t last_request_ms = 0, last_sent_ms = 0;  // wall clock, ms since the epoch; 0 = never
+};
+
 class ChunkServer {
  public:
   // `bus` must outlive the server.
@@ -44,6 +54,8 @@ class ChunkServer {
   void OnRequest(net::ChunkRequestMsg&& request);
 
   uint64_t bytes_served() const;
+  // One row per requester since the server started, the most recently active first.
+  std::vector<ServedRow> Served() const;
   // Milliseconds since the last request arrived or chunk was sent, 0 while chunks are queued.
   int64_t IdleMs() const;
 
@@ -56,6 +68,9 @@ class ChunkServer {
     std::deque<std::string> queue;
     std::unordered_set<std::string> queued;
     double tokens = 0;
+    uint64_t chunks_sent = 0, bytes_sent = 0;
+    std::string model;
+    int64_t last_request_ms = 0, last_sent_ms = 0;
     std::chrono::steady_clock::time_point refilled = std::chrono::steady_clock::now();
   };
   void Run();

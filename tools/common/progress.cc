@@ -3,10 +3,36 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <algorithm>
 #include <cmath>
 #include <nlohmann/json.hpp>
 
 namespace rmx::tools {
+
+std::string Bar(double fraction, int width) {
+  if (!(fraction > 0)) fraction = 0;  // also NaN
+  if (fraction > 1) fraction = 1;
+  const int full = int(std::floor(fraction * width));
+  return "[" + std::string(size_t(full), '#') + std::string(size_t(width - full), '-') + "]";
+}
+
+std::string Megabytes(double bytes) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.1f MB", bytes / 1e6);
+  return buf;
+}
+
+std::string TransferLine(const TransferProgress& t, int bar_width) {
+  const double f = t.total ? double(t.held) / double(t.total) : 1.0;
+  char pct[16], held[24], rate[24];
+  std::snprintf(pct, sizeof pct, "%5.1f%%", 100 * std::min(1.0, f));
+  std::snprintf(held, sizeof held, "%.1f/%.1f MB", double(t.held) / 1e6, double(t.total) / 1e6);
+  std::snprintf(rate, sizeof rate, "%.1f MB/s", t.bytes_per_s / 1e6);
+  std::string line = t.name + " " + Bar(f, bar_width) + " " + pct + "  " + held + "  " + rate + "  ETA " +
+                     (t.eta_s < 0 ? std::string("?") : Progress::Duration(t.eta_s));
+  if (!t.state.empty()) line += "  " + t.state;
+  return line;
+}
 
 Progress::Progress(std::string unit, int total, Options options)
     : unit_(std::move(unit)), total_(total > 0 ? total : 1), options_(std::move(options)) {

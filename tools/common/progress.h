@@ -11,6 +11,21 @@
 
 namespace rmx::tools {
 
+// One transfer of `total` bytes, as a line for people:
+// "robot-a/big@1 [#########-----------]  45.2%  28.9/64.0 MB  8.0 MB/s  ETA 4.4s  fetching".
+struct TransferProgress {
+  std::string name;
+  uint64_t held = 0, total = 0;
+  double bytes_per_s = 0;
+  double eta_s = -1;   // < 0: unknown
+  std::string state;   // fetching, stalled, verifying, ...
+};
+std::string TransferLine(const TransferProgress& t, int bar_width = 24);
+// "[#####-----]" with `width` cells between the brackets; fraction clamped to 0..1.
+std::string Bar(double fraction, int width);
+// Decimal megabytes with one decimal: "64.0 MB".
+std::string Megabytes(double bytes);
+
 class Progress {
  public:
   struct Options {

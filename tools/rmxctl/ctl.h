@@ -67,6 +67,11 @@ Verb AddLineage(CLI::App& app, Ctl& ctl);
 Verb AddPlot(CLI::App& app, Ctl& ctl);
 Verb AddTeach(CLI::App& app, Ctl& ctl);
 Verb AddPredict(CLI::App& app, Ctl& ctl);
+Verb AddTransfers(CLI::App& app, Ctl& ctl);
+
+// The TRANSFERS section of watch: a progress line per incoming transfer in flight, then the recent
+// finished ones and what is being sent; `report` is the daemon's `transfers` answer (or stats' copy).
+void RenderTransfers(std::ostream& os, const Json& report);
 
 // CSV rows as the daemon's dataset argument: {"features", "x", "labels", "context_ids"}.
 // Prints each malformed row ("FILE:LINE: reason") to stderr; returns the arguments, or the

@@ -17,7 +17,7 @@ int main(int argc, char** argv) {
                         AddTrain(app, ctl), AddPublish(app, ctl), AddIngest(app, ctl), AddEval(app, ctl),
                         AddObserve(app, ctl), AddNegotiate(app, ctl), AddMappings(app, ctl),
                         AddWatch(app, ctl), AddLineage(app, ctl), AddPlot(app, ctl), AddTeach(app, ctl),
-                        AddPredict(app, ctl)};
+                        AddPredict(app, ctl), AddTransfers(app, ctl)};
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -1,6 +1,7 @@
 // rmxctl watch: a live view of one daemon — its peers, models (own and received, newest first),
 // agreed mappings and shared-context evidence, and its counters with what changed since the last
-// refresh (models received and published, merges, memberships: the transfers that went through).
+// refresh (models received and published, merges, memberships: the transfers that went through),
+// and a progress line per chunked transfer in flight (bar, percent, MB/s, time left).
 // On a terminal the view is redrawn in place (ANSI); --once prints one view; --json prints one JSON
 // document per refresh (one per line; pretty with --once).
 #include <unistd.h>
@@ -79,6 +80,13 @@ std::string Render(const Frame& f, const Json& deltas, double interval_s, bool l
   }
   PrintTable(os, {"ROBOT", "ALIVE", "SOFTWARE", "CHANGED", "LEARNERS"}, rows);
 
+  // Chunked transfers: a progress line each while in flight (daemons before the transfers verb
+  // have no `transfers` in stats: the section is left out).
+  if (s.contains("transfers")) {
+    os << "\n";
+    RenderTransfers(os, s["transfers"]);
+  }
+
   // Newest first: what just arrived or was just trained is on top.
   std::vector<Json> models(f.models.begin(), f.models.end());
   std::stable_sort(models.begin(), models.end(), [](const Json& a, const Json& b) {
@@ -153,7 +161,8 @@ Verb AddWatch(CLI::App& app, Ctl& ctl) {
         if (f.ok) {
           doc.update({{"robot_id", f.stats["robot_id"]}, {"stats", f.stats}, {"peers", f.peers}, {"models", f.models},
                       {"mappings", f.mappings["mappings"]}, {"own_observations", f.mappings["own_observations"]},
-                      {"peer_observations", f.mappings["peer_observations"]}, {"changes", deltas}});
+                      {"peer_observations", f.mappings["peer_observations"]}, {"changes", deltas},
+                      {"transfers", f.stats.value("transfers", Json::object())}});
         } else {
           doc["error"] = f.error;
         }

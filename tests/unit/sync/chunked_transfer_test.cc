@@ -6,12 +6,14 @@
 
 #include <chrono>
 #include <condition_variable>
+#include <functional>
 #include <filesystem>
 #include <mutex>
 #include <random>
 
 #include "sync/chunk_fetcher.h"
 #include "sync/chunk_server.h"
+#include "sync/transfer_book.h"
 
 namespace rmx::sync {
 namespace {
@@ -112,7 +114,8 @@ class ChunkedTransferTest : public ::testing::Test {
         [this](const std::string& n, uint64_t by) {
           std::lock_guard<std::mutex> l(mu_);
           counts_[n] += by;
-        });
+        },
+        &book_);
     std::lock_guard<std::mutex> l(relay_b_.mu);
     relay_b_.fetcher = fetcher_.get();
   }
@@ -127,6 +130,19 @@ class ChunkedTransferTest : public ::testing::Test {
     std::unique_lock<std::mutex> l(mu_);
     return cv_.wait_for(l, std::chrono::seconds(30), [&] { return delivered_.size() >= n; });
   }
+  // Polls `pred` for up to 10 s (the book and the server's tallies are updated just after delivery).
+  static bool Eventually(const std::function<bool()>& pred) {
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+    while (!pred() && std::chrono::steady_clock::now() < deadline)
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    return pred();
+  }
+  // The book's row of robot-a/big@version.
+  TransferRow Book(uint64_t version) {
+    for (const auto& r : book_.Snapshot())
+      if (r.owner == "robot-a" && r.learner == "big" && r.version == version) return r;
+    return {};
+  }
   uint64_t Count(const std::string& n) {
     std::lock_guard<std::mutex> l(mu_);
     return counts_[n];
@@ -137,6 +153,7 @@ class ChunkedTransferTest : public ::testing::Test {
   std::unique_ptr<store::Store> store_;
   std::unique_ptr<net::Bus> bus_a_, bus_b_;
   std::unique_ptr<ChunkServer> server_;
+  TransferBook book_;  // outlives fetcher_ (destroyed after it)
   std::unique_ptr<ChunkFetcher> fetcher_;
   std::mutex mu_;
   std::condition_variable cv_;
@@ -154,6 +171,19 @@ TEST_F(ChunkedTransferTest, ReassemblesTheSameEnvelopeThenFetchesOnlyChangedChun
   EXPECT_EQ(delivered_[0].checksum, core::ComputeChecksum(delivered_[0]));
   const uint64_t first = Count("chunk_bytes_sent");
   EXPECT_EQ(first, v1.payload.size());
+  // Progress accounting: done, everything held, nothing reused; the server's tally per requester.
+  ASSERT_TRUE(Eventually([&] { return Book(1).state == "done"; })) << Book(1).state;
+  EXPECT_EQ(Book(1).bytes_held, v1.payload.size());
+  EXPECT_EQ(Book(1).bytes_total, v1.payload.size());
+  EXPECT_EQ(Book(1).chunks_held, Book(1).chunks_total);
+  EXPECT_EQ(Book(1).bytes_reused, 0u);
+  ASSERT_TRUE(Eventually([&] {
+    auto s = server_->Served();
+    return s.size() == 1 && s[0].bytes_sent == v1.payload.size();
+  }));
+  EXPECT_EQ(server_->Served()[0].requester, "robot-b");
+  EXPECT_EQ(server_->Served()[0].model, "robot-a/big@1");
+  EXPECT_EQ(server_->Served()[0].chunks_queued, 0u);
 
   const core::WireModel v2 = Model(2, 6 << 20, 1, 3 << 20);  // one byte differs
   ASSERT_TRUE(server_->Offer(v2).ok());
@@ -163,6 +193,10 @@ TEST_F(ChunkedTransferTest, ReassemblesTheSameEnvelopeThenFetchesOnlyChangedChun
   const uint64_t second = Count("chunk_bytes_sent") - first;
   EXPECT_GT(second, 0u);
   EXPECT_LE(second, uint64_t(2 << 20));  // at most two maximal chunks
+  // Version 2 began with all but the changed chunks held (from version 1).
+  ASSERT_TRUE(Eventually([&] { return Book(2).state == "done"; })) << Book(2).state;
+  EXPECT_EQ(Book(2).bytes_reused, v2.payload.size() - second);
+  EXPECT_EQ(Book(2).bytes_held, v2.payload.size());
 }
 
 TEST_F(ChunkedTransferTest, AFetcherStartedAgainResumesFromTheStoredChunks) {
@@ -182,6 +216,10 @@ TEST_F(ChunkedTransferTest, AFetcherStartedAgainResumesFromTheStoredChunks) {
   EXPECT_EQ(delivered_[0].payload, v1.payload);
   EXPECT_EQ(Count("chunk_bytes_sent"), v1.payload.size() - held);
   EXPECT_EQ(Count("chunk_bytes_reused"), held);
+  // Resumed: the stored half counted as held from the start.
+  ASSERT_TRUE(Eventually([&] { return Book(1).state == "done"; })) << Book(1).state;
+  EXPECT_EQ(Book(1).bytes_reused, held);
+  EXPECT_EQ(Book(1).bytes_held, v1.payload.size());
 }
 
 TEST_F(ChunkedTransferTest, AChunkNobodyAskedForIsNotStored) {

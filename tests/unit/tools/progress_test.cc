@@ -111,5 +111,18 @@ TEST(Progress, JsonIsOneObjectPerLine) {
   EXPECT_EQ(docs[2]["done"], true);
 }
 
+TEST(TransferLine, BarPercentRateAndTimeLeft) {
+  EXPECT_EQ(Bar(0.5, 10), "[#####-----]");
+  EXPECT_EQ(Bar(-1, 4), "[----]");
+  EXPECT_EQ(Bar(2, 4), "[####]");
+  EXPECT_EQ(Megabytes(64e6), "64.0 MB");
+  TransferProgress t{"robot-a/big@1", 16'000'000, 64'000'000, 8e6, 6.0, "fetching"};
+  EXPECT_EQ(TransferLine(t, 8), "robot-a/big@1 [##------]  25.0%  16.0/64.0 MB  8.0 MB/s  ETA 6.0s  fetching");
+  t.eta_s = -1, t.bytes_per_s = 0, t.state = "stalled";
+  EXPECT_EQ(TransferLine(t, 8), "robot-a/big@1 [##------]  25.0%  16.0/64.0 MB  0.0 MB/s  ETA ?  stalled");
+  t.total = 0, t.held = 0, t.state = "";  // nothing to fetch counts as complete
+  EXPECT_EQ(TransferLine(t, 4), "robot-a/big@1 [####] 100.0%  0.0/0.0 MB  0.0 MB/s  ETA ?");
+}
+
 }  // namespace
 }  // namespace rmx::tools
