@@ -1,7 +1,8 @@
 // Progress of a large chunked transfer as operators see it: rmx-inject offers a 24 MB model to rmxd
 // at 3 MB/s (per-peer budget), and `rmxctl transfers --json` shows it part-way (0 < held < total,
 // state fetching, a rate) before it completes and `done` after; `watch --once` draws its progress
-// line meanwhile. Also: the clear error when no daemon answers. Domains 205 (daemon) and 209 (none).
+// line meanwhile; a paused sender shows as stalled, and after the receiver restarts the chunks it
+// had stored count as held. Also: the clear error when no daemon answers. Domains 205, 206, 209 (none).
 #include <gtest/gtest.h>
 
 #include <signal.h>
@@ -103,6 +104,61 @@ TEST(TransferProgress, TransfersShowsPartialProgressThenDone) {
   EXPECT_EQ(models.json[0]["version"], 1);
   sender.Signal(SIGKILL);
   sender.Wait(10);
+}
+
+// The sender pauses (SIGSTOP): the transfer shows as stalled. The receiving daemon is then killed
+// and started again on the same store; the sender resumes: the new transfer starts with the chunks
+// stored before the kill counted as held (bytes_reused), and completes. Domain 206.
+TEST(TransferProgress, StalledThenResumedAfterARestartWithStoredChunksHeld) {
+  constexpr int kStallDomain = 206;
+  TempDir dir;
+  const Json config = {{"robot_id", "robot-b"}, {"domain", kStallDomain}, {"store", dir.File("b.db")},
+                       {"merge", {{"policy", "off"}}}};
+  auto b = StartRmxd(dir, config);
+  Process sender({Bin("rmx-inject"), "--domain", std::to_string(kStallDomain), "--owner", "bench-a", "--learner", "big",
+                  "--model-version", "1", "--payload-bytes", std::to_string(kModelBytes), "--chunked",
+                  "--budget-bytes-per-s", std::to_string(kBudget), "--linger-ms", "60000", "--wait-for", "robot-b",
+                  "--timeout-ms", "90000"},
+                 dir.File("sender.log"));
+  auto transfers = [&] { return Row(Ctl(kStallDomain, "robot-b", {"transfers"})); };
+  ASSERT_GE(WaitUntil([&] {
+              Json t = transfers();
+              return !t.is_null() && t.value("bytes_held", uint64_t(0)) >= kModelBytes / 4;
+            }, 60), 0)
+      << sender.Log() << b->Log();
+  sender.Signal(SIGSTOP);
+  const auto paused = std::chrono::steady_clock::now();
+  Json stalled;
+  ASSERT_GE(WaitUntil([&] {
+              stalled = transfers();
+              return !stalled.is_null() && stalled.value("state", "") == "stalled";
+            }, 30), 0)
+      << transfers().dump() << b->Log();
+  const double stall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - paused).count();
+  EXPECT_GT(stalled["bytes_held"].get<uint64_t>(), 0u);
+  EXPECT_LT(stalled["bytes_held"].get<uint64_t>(), stalled["bytes_total"].get<uint64_t>());
+  EXPECT_TRUE(stalled["eta_s"].is_null()) << stalled.dump();  // nothing in the rate window: unknown
+
+  // The receiver restarts on the same store while the sender is paused.
+  b->Signal(SIGKILL);
+  b->Wait(10);
+  b = StartRmxd(dir, config);
+  sender.Signal(SIGCONT);
+  Json done;
+  ASSERT_GE(WaitUntil([&] {
+              done = transfers();
+              return !done.is_null() && done.value("state", "") == "done";
+            }, 60), 0)
+      << transfers().dump() << sender.Log() << b->Log();
+  std::printf("stalled %.1f s after the sender paused, at %llu of %llu bytes; after the restart %llu bytes were "
+              "already held, done in %.1f s\n",
+              stall_s, (unsigned long long)stalled["bytes_held"].get<uint64_t>(),
+              (unsigned long long)stalled["bytes_total"].get<uint64_t>(),
+              (unsigned long long)done["bytes_reused"].get<uint64_t>(),
+              double(done["finished_ms"].get<int64_t>() - done["started_ms"].get<int64_t>()) / 1000.0);
+  EXPECT_GE(done["bytes_reused"].get<uint64_t>(), stalled["bytes_held"].get<uint64_t>());  // all stored ones
+  EXPECT_LT(done["bytes_reused"].get<uint64_t>(), done["bytes_total"].get<uint64_t>());
+  EXPECT_EQ(done["bytes_held"], done["bytes_total"]);
 }
 
 TEST(TransferProgress, NoDaemonIsAClearError) {
