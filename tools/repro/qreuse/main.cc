@@ -417,6 +417,7 @@ int main(int argc, char** argv) {
       {"sim-scratch", "TARGET_SIM, no transfer", {"ts-scratch", "arm4-sim", "", s.sim_target_episodes, false, s.sim_step}, 0, {}, 0},
       {"sim-transfer", "TARGET_SIM from SOURCE_SIM", {"ts-transfer", "arm4-sim", "source-sim", s.sim_target_episodes, false, s.sim_step}, 1, {}, 0},
   };
+  double conds_s = 0;
   for (size_t i = 0; i < conds.size(); i++) {
     auto& c = conds[i];
     const auto ts = std::chrono::steady_clock::now();
@@ -424,9 +425,12 @@ int main(int argc, char** argv) {
     if (!curve.ok()) return fail(c.key, curve.status());
     c.curve = std::move(curve).value();
     const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    std::printf("condition %zu of %zu (%s): %.0f s; at episode %d running reward %.1f (elapsed %.0f s)\n", i + 1,
-                conds.size(), c.key.c_str(), std::chrono::duration<double>(std::chrono::steady_clock::now() - ts).count(),
-                c.curve.episodes.back(), repro::Of(c.curve.reward.back()).mean, el);
+    // Time left: the mean time of the conditions run so far, times those still to run.
+    const double cond_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - ts).count();
+    conds_s += cond_s;
+    std::printf("condition %zu of %zu (%s): %.0f s; at episode %d running reward %.1f (elapsed %.0f s, ~%.0f s left)\n",
+                i + 1, conds.size(), c.key.c_str(), cond_s, c.curve.episodes.back(),
+                repro::Of(c.curve.reward.back()).mean, el, conds_s / double(i + 1) * double(conds.size() - i - 1));
     std::fflush(stdout);
   }
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
