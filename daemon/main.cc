@@ -8,11 +8,13 @@
 #include <cstdio>
 #include <iostream>
 
+#include "core/allocator.h"
 #include "core/config.h"
 #include "daemon.h"
 #include "learn/registry.h"
 
 int main(int argc, char** argv) {
+  rmx::core::KeepFreedMemoryForReuse();
   CLI::App app{"rmxd: the rmx robot daemon (hosts learners, shares models over DDS)"};
   std::string config_path, store, robot_id, log_level;
   int domain = -1;

@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
 # Growth plots (PNG, gnuplot) from an rmx-bench --csv file: transfer throughput over model size and
-# discovery time over team size, medians with min-max bars.  Usage: scripts/bench-plots.sh CSV OUTDIR
+# discovery time over team size, and (when the CSV has them) the learner kernels' growth curves
+# (rows "series @size" of section "kernels"), medians with min-max bars.
+# Usage: scripts/bench-plots.sh CSV OUTDIR
 set -euo pipefail
 csv=$1 out=$2
 mkdir -p "$out"
@@ -33,6 +35,40 @@ set key top left
 plot '$out/discovery.dat' using 1:3:2:4 with yerrorlines title 'all list all others', \
      '$out/sigkill.dat' using 1:3:2:4 with yerrorlines title 'SIGKILLed peer marked lost'
 GP
-gnuplot "$out/transfer.gp"
-gnuplot "$out/discovery.gp"
-echo "wrote $out/transfer.png $out/discovery.png"
+wrote=()
+if grep -q '^transfer,' "$csv"; then gnuplot "$out/transfer.gp"; wrote+=("$out/transfer.png"); fi
+if grep -q '^discovery,' "$csv"; then gnuplot "$out/discovery.gp"; wrote+=("$out/discovery.png"); fi
+
+# kernel_plot NAME XLABEL YLABEL LOGSCALE SERIES...: one PNG, one line per series present in the CSV.
+kernel_plot() {
+  local name=$1 xlabel=$2 ylabel=$3 logscale=$4; shift 4
+  local plots=() i=0
+  for series in "$@"; do
+    local dat="$out/kernels-$name-$i.dat"
+    awk -F, -v s="$series" '$1 == "kernels" {n = index($2, " @"); if (n && substr($2, 1, n - 1) == s) print substr($2, n + 2), $3, $4, $5}' \
+      "$csv" | sort -g > "$dat"
+    if [ -s "$dat" ]; then plots+=("'$dat' using 1:3:2:4 with yerrorlines title '$series'"); fi
+    i=$((i + 1))
+  done
+  [ ${#plots[@]} -gt 0 ] || return 0
+  local joined
+  joined=$(printf '%s, ' "${plots[@]}")
+  cat > "$out/kernels-$name.gp" <<GP
+set terminal pngcairo size 600,400
+set output '$out/kernels-$name.png'
+set logscale $logscale
+set xlabel '$xlabel'
+set ylabel '$ylabel (median, min-max)'
+set key top left
+plot ${joined%, }
+GP
+  gnuplot "$out/kernels-$name.gp"
+  wrote+=("$out/kernels-$name.png")
+}
+kernel_plot memberships 'properties' 'observations / s' xy 'memberships/s rmx' 'memberships/s plain-eigen'
+kernel_plot svm 'training instances (3 classes, 6 dims)' 'ms' xy 'svm train ms rmx' 'svm train ms opencv'
+kernel_plot merge 'peer model payload (bytes)' 'ms' xy 'svm merge ms'
+kernel_plot replay 'rows of new data' 'ms' xy 'replay UPDATE ms' 'replay EXTRACT ms'
+kernel_plot traversability 'channels C of the first convolution' 'us per segment' xy 'traversability us/segment'
+kernel_plot sarsa 'CMAC tilings' 'steps / s' xy 'sarsa steps/s'
+echo "wrote ${wrote[*]}"

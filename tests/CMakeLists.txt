@@ -62,7 +62,8 @@ endif()
 # Benchmarks print figures and never assert speed. The suite runs only the seconds-long smoke mode
 # (label `bench`); full runs: build/bin/rmx-bench (see docs/performance.md).
 if(TARGET rmx-bench)
-  add_test(NAME bench_smoke COMMAND rmx-bench --smoke --domain 79 --workdir ${CMAKE_BINARY_DIR}/bench-smoke)
+  add_test(NAME bench_smoke COMMAND rmx-bench --smoke --domain 79 --workdir ${CMAKE_BINARY_DIR}/bench-smoke
+                                    transfer latency discovery intake kernels)
   set_tests_properties(bench_smoke PROPERTIES LABELS bench RUN_SERIAL TRUE TIMEOUT 300)
 endif()
 

@@ -15,7 +15,7 @@ namespace rmx::core {
 using Json = nlohmann::json;
 
 Bytes ToCbor(const Json& j);
-// kCorrupt with the parser's reason when the bytes are not one complete CBOR item.
+// kCorrupt with the reader's reason when the bytes are not one complete CBOR item (cbor_decode.cc).
 Result<Json> FromCbor(const Bytes& bytes);
 
 Json BinaryDoubles(const double* data, size_t n);

@@ -178,9 +178,23 @@ Status Exec(sqlite3* db, const char* sql) {
   return s;
 }
 
+// How much a COMMIT guarantees once it returns. Both survive SIGKILL of the process at any moment
+// (the WAL is in the OS's page cache); they differ on a power loss or kernel crash:
+//  kDurable   synchronous=FULL: the WAL is fsynced at every COMMIT, so the transaction survives too.
+//             For what exists only here: own models (their versions must never be reused), datasets,
+//             mappings, store metadata.
+//  kCrashSafe synchronous=NORMAL: no fsync at COMMIT (only at checkpoints); after a power loss the
+//             store opens consistent but may lack its last transactions. For what peers send again:
+//             received models (republished on every start), chunks, memberships, certainties, peers.
+//             The fsync was half of a received small model's cost (docs/performance.md).
+enum class Durability { kDurable, kCrashSafe };
+
 // Runs `body` in one write transaction. IMMEDIATE takes the write lock up front, so a concurrent
 // writer (another process on the same file) waits in busy_timeout instead of failing at COMMIT.
-Status InTransaction(sqlite3* db, const std::function<Status()>& body) {
+Status InTransaction(sqlite3* db, const std::function<Status()>& body, Durability d = Durability::kDurable) {
+  // A per-connection setting, no I/O; set every time so that no write inherits the last one's.
+  RMX_RETURN_IF_ERROR(
+      Exec(db, d == Durability::kDurable ? "PRAGMA synchronous = FULL" : "PRAGMA synchronous = NORMAL"));
   RMX_RETURN_IF_ERROR(Exec(db, "BEGIN IMMEDIATE"));
   Status s = body();
   if (s.ok()) s = Exec(db, "COMMIT");
@@ -228,8 +242,9 @@ Status Prepare(sqlite3* db) {
   sqlite3_extended_result_codes(db, 1);
   sqlite3_busy_timeout(db, kBusyTimeoutMs);
   RMX_ASSIGN_OR_RETURN(int64_t version, CheckExisting(db));
-  // WAL + synchronous=FULL: each COMMIT is durable once it returns, and a torn write is never seen
-  // after a crash. journal_mode reports the mode it ended in; anything but WAL means it was refused.
+  // WAL: a torn write is never seen after a crash. synchronous is set per transaction (Durability,
+  // above); FULL here until the first one. journal_mode reports the mode it ended in; anything but
+  // WAL means it was refused.
   {
     Stmt st(db, "PRAGMA journal_mode = WAL");
     RMX_ASSIGN_OR_RETURN(bool row, st.Step());
@@ -419,7 +434,7 @@ Status Store::PutModel(const core::WireModel& wire, bool own, const std::string&
         .Bind(wire.owner, wire.learner, wire.kind, wire.version, wire.schema, wire.checksum, wire.meta, wire.payload,
               own, status, NowMs())
         .Run();
-  }).Annotate("put model");
+  }, own ? Durability::kDurable : Durability::kCrashSafe).Annotate("put model");
 }
 
 Status Store::SetModelStatus(const std::string& owner, const std::string& learner, uint64_t version,
@@ -593,7 +608,7 @@ Status Store::PutPeer(const PeerRecord& p) {
                 "announce = excluded.announce")
         .Bind(p.robot_id, p.software, p.incarnation, p.first_seen_ms, p.last_seen_ms, p.announce_body)
         .Run();
-  }).Annotate("put peer " + p.robot_id);
+  }, Durability::kCrashSafe).Annotate("put peer " + p.robot_id);
 }
 
 std::vector<PeerRecord> Store::Peers() const {
@@ -679,7 +694,7 @@ Status Store::PutChunks(const std::vector<std::pair<std::string, core::Bytes>>& 
               .Bind(digest, data, now)
               .Run());
     return Status::Ok();
-  }).Annotate("put " + std::to_string(chunks.size()) + " chunks");
+  }, Durability::kCrashSafe).Annotate("put " + std::to_string(chunks.size()) + " chunks");
 }
 
 std::optional<core::Bytes> Store::GetChunk(const std::string& digest) const {
@@ -713,7 +728,7 @@ Status Store::PutContext(const ContextRecord& c, long keep_per_robot) {
                             .Run());
     // Bounded: the oldest observations of a robot go first.
     return Stmt(db_, "DELETE FROM contexts WHERE robot = ?1 AND seq <= ?2").Bind(c.robot, seq - int64_t(keep_per_robot)).Run();
-  }).Annotate("put context " + c.robot + "/" + c.context_id);
+  }, Durability::kCrashSafe).Annotate("put context " + c.robot + "/" + c.context_id);
 }
 
 std::vector<ContextRecord> Store::Contexts(const std::string& robot) const {
@@ -785,7 +800,7 @@ Status Store::PutCertainty(const CertaintyRecord& c, long keep_per_robot) {
                             .Bind(c.robot, c.learner, c.context_id, seq, c.stamp_ms, c.prediction, c.certainty)
                             .Run());
     return Stmt(db_, "DELETE FROM certainties WHERE robot = ?1 AND seq <= ?2").Bind(c.robot, seq - int64_t(keep_per_robot)).Run();
-  }).Annotate("put certainty " + c.robot + "/" + c.learner + "/" + c.context_id);
+  }, Durability::kCrashSafe).Annotate("put certainty " + c.robot + "/" + c.learner + "/" + c.context_id);
 }
 
 std::vector<CertaintyRecord> Store::Certainties(const std::string& robot) const {

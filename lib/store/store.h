@@ -1,7 +1,7 @@
-// The durable per-robot store: one SQLite database (WAL, synchronous=FULL) holding every model version
-// (own and received), labelled datasets per learner, peers seen, and agreed mappings.
+// The durable per-robot store: one SQLite database (WAL; synchronous per write, Durability in store.cc)
+// holding every model version (own and received), labelled datasets, peers seen, and agreed mappings.
 // Every write is one transaction: after SIGKILL at any moment, Open() succeeds and holds exactly what
-// was committed. Thread-safe: one internal mutex serialises all calls.
+// was committed (after a power loss too, but for the last of what peers resend). One mutex: thread-safe.
 #pragma once
 
 #include <cstdint>

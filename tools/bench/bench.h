@@ -16,6 +16,7 @@ struct BenchOptions {
   bool smoke = false;            // seconds-long: smallest sizes, one repeat (the ctest `bench` label)
   std::string dds_config;        // Cyclone XML file used by rmxd, rmx-inject and ddsperf; "" = rmx's built-in
   std::string csv;               // append every figure as a CSV row here ("" = none)
+  std::vector<std::string> sizes;  // transfer sizes to run ("64KB", "1MB", ...; empty = all)
 };
 
 struct Summary {
@@ -32,5 +33,7 @@ void Note(const std::string& line);
 Status RunTransfer(const BenchOptions& o);
 Status RunLatency(const BenchOptions& o);
 Status RunDiscovery(const BenchOptions& o);
+Status RunIntake(const BenchOptions& o);
+Status RunKernels(const BenchOptions& o);
 
 }  // namespace rmx::bench

@@ -6,24 +6,33 @@
 #include <unistd.h>
 
 #include "bench/bench.h"
+#include "core/allocator.h"
 
 int main(int argc, char** argv) {
   using namespace rmx::bench;
   CLI::App app{"rmx-bench: throughput, latency, discovery and learner kernels, min / median / max over repeats"};
   BenchOptions o;
   std::vector<std::string> sections = {"transfer", "latency", "discovery"};
-  app.add_option("sections", sections, "what to measure")->check(CLI::IsMember({"transfer", "latency", "discovery"}));
+  app.add_option("sections", sections,
+                 "what to measure (intake: the receiver's stages in one process; kernels: the learners)")
+      ->check(CLI::IsMember({"transfer", "latency", "discovery", "intake", "kernels"}));
   app.add_option("--domain", o.domain, "DDS domain id (must be free on this host)")->check(CLI::Range(0, 232));
   app.add_option("--workdir", o.workdir, "directory for configs, stores and logs (default: a fresh one in /tmp)");
   app.add_option("--repeats", o.repeats, "repeats per figure")->check(CLI::Range(1, 1000));
   app.add_flag("--smoke", o.smoke, "seconds-long run: smallest sizes, one repeat");
   app.add_option("--dds-config", o.dds_config, "Cyclone XML for rmxd, rmx-inject and ddsperf (default: rmx's built-in)");
+  app.add_option("--sizes", o.sizes, "transfer: only these sizes")
+      ->check(CLI::IsMember({"64KB", "1MB", "16MB", "64MB", "128MB"}));
+  bool default_malloc = false;
+  app.add_flag("--default-malloc", default_malloc,
+               "intake: glibc's default allocator settings instead of rmxd's (core::KeepFreedMemoryForReuse)");
   app.add_option("--csv", o.csv, "append every figure to this CSV file");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return app.exit(e) == 0 ? 0 : 2;
   }
+  if (!default_malloc) rmx::core::KeepFreedMemoryForReuse();  // what rmxd does, for the intake section
   if (o.smoke) o.repeats = 1;
   if (!o.dds_config.empty()) o.dds_config = std::filesystem::absolute(o.dds_config).string();
   if (o.workdir.empty()) o.workdir = "/tmp/rmx-bench-" + std::to_string(getpid());
@@ -32,7 +41,11 @@ int main(int argc, char** argv) {
   std::printf("rmx-bench: domain %d, %d repeat(s), workdir %s\n", o.domain, o.repeats, o.workdir.c_str());
   int rc = 0;
   for (const auto& s : sections) {
-    rmx::Status st = s == "transfer" ? RunTransfer(o) : s == "latency" ? RunLatency(o) : RunDiscovery(o);
+    rmx::Status st = s == "transfer"  ? RunTransfer(o)
+                     : s == "latency" ? RunLatency(o)
+                     : s == "intake"  ? RunIntake(o)
+                     : s == "kernels" ? RunKernels(o)
+                                      : RunDiscovery(o);
     if (!st.ok()) {
       std::fprintf(stderr, "rmx-bench %s: %s\n", s.c_str(), st.ToString().c_str());
       rc = 1;

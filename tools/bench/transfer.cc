@@ -2,7 +2,9 @@
 // verifies, validates and stores them. The figure is bytes / (last stored_at on B - first write on A),
 // whole (rmx/Model) and, from 1 MiB, chunked (rmx/ModelManifest + rmx/Chunk, distinct content so
 // nothing is reused), next to ddsperf's throughput for the same sample size and Cyclone config, measured in the same run.
+#include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <nlohmann/json.hpp>
 
 #include "bench/bench.h"
@@ -59,6 +61,7 @@ Result<double> RmxBurst(const BenchOptions& o, tools::Team& team, const std::str
         return stored == count;
       },
       std::chrono::minutes(3), std::to_string(count) + " models on " + robot));
+  if (end_ms < start_ms) return Status::Internal("models were stored before they were sent (a stale store?)");
   // stored_at_ms has millisecond resolution: never report a burst shorter than one millisecond.
   const double ms = std::max(1.0, end_ms - start_ms);
   return sent / (ms / 1000.0) / 1e6;
@@ -70,7 +73,14 @@ Status RunTransfer(const BenchOptions& o) {
   std::vector<Size> sizes = {{"64KB", 64 << 10}, {"1MB", 1 << 20}, {"16MB", 16 << 20}, {"64MB", 64 << 20},
                              {"128MB", size_t(128) << 20}};
   if (o.smoke) sizes.resize(2);
+  if (!o.sizes.empty())
+    sizes.erase(std::remove_if(sizes.begin(), sizes.end(),
+                               [&](const Size& s) { return std::find(o.sizes.begin(), o.sizes.end(), s.name) == o.sizes.end(); }),
+                sizes.end());
   const size_t burst_bytes = o.smoke ? (4 << 20) : (32 << 20);  // small models go in bursts
+  // A store left by an earlier run in the same workdir would already hold the models: start empty.
+  std::error_code ec;
+  std::filesystem::remove_all(o.workdir + "/transfer", ec);
   RMX_ASSIGN_OR_RETURN(auto team, tools::Team::Create(o.domain, o.workdir + "/transfer"));
   Note("transfer: rmx-inject -> rmxd (verify, validate, store) vs ddsperf pub/sub, Cyclone config " +
        CycloneConfigPath(o));

@@ -10,6 +10,7 @@
 #include <chrono>
 
 #include "common/synthetic_model.h"
+#include "core/allocator.h"
 #include "core/cbor.h"
 #include "core/model.h"
 #include "learn/property_learner.h"
@@ -81,6 +82,7 @@ Result<core::Model> ValidModel(const std::string& owner, const std::string& lear
 }  // namespace
 
 int main(int argc, char** argv) {
+  rmx::core::KeepFreedMemoryForReuse();  // as rmxd does
   CLI::App app{"rmx-inject: publish one valid or deliberately broken model (for tests)"};
   std::string owner = "intruder", learner = "color", mode = "valid", wait_for, dds_config;
   int domain = 0, timeout_ms = 5000;

@@ -1,0 +1,80 @@
+// Receiver intake, stage by stage and in one process (no DDS): what rmxd B does with a model once the
+// sample is taken — SHA-256 over the envelope, Open (checksum + meta), the payload's CBOR decode, the
+// kind's validation (decode + checks + Cholesky of every covariance), and the store commit. Each stage
+// as MB/s of the envelope, over repeats, for the transfer sizes. Shows which stage bounds the transfer.
+#include <algorithm>
+#include <chrono>
+#include <filesystem>
+
+#include "bench/bench.h"
+#include "common/synthetic_model.h"
+#include "core/cbor.h"
+#include "core/model.h"
+#include "learn/registry.h"
+#include "store/store.h"
+
+namespace rmx::bench {
+namespace {
+
+template <typename F>
+Result<double> TimeMs(F&& f) {
+  const auto t0 = std::chrono::steady_clock::now();
+  RMX_RETURN_IF_ERROR(f());
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+
+}  // namespace
+
+Status RunIntake(const BenchOptions& o) {
+  struct Size {
+    const char* name;
+    size_t bytes;
+  };
+  std::vector<Size> sizes = {{"64KB", 64 << 10}, {"1MB", 1 << 20}, {"16MB", 16 << 20}, {"64MB", 64 << 20}};
+  if (o.smoke) sizes.resize(2);
+  if (!o.sizes.empty())
+    sizes.erase(std::remove_if(sizes.begin(), sizes.end(),
+                               [&](const Size& s) { return std::find(o.sizes.begin(), o.sizes.end(), s.name) == o.sizes.end(); }),
+                sizes.end());
+  learn::Registry registry;
+  learn::RegisterBuiltinKinds(registry);
+  const std::string dir = o.workdir + "/intake";
+  std::error_code ec;
+  std::filesystem::remove_all(dir, ec);
+  std::filesystem::create_directories(dir);
+  RMX_ASSIGN_OR_RETURN(std::unique_ptr<store::Store> store, store::Store::Open(dir + "/store.db"));
+  Note("intake: one process, no DDS; MB/s of the envelope per stage (store on " + dir + ")");
+  uint64_t version = 1;
+  for (const Size& sz : sizes) {
+    RMX_ASSIGN_OR_RETURN(core::Model model, tools::SyntheticPropertyModel({"bench-a", "intake", 1, sz.bytes, 7, 0}));
+    const double mb = double(core::Seal(model).ByteSize()) / 1e6;
+    std::vector<double> sha, open, cbor, validate, put;
+    for (int r = 0; r < o.repeats; r++) {
+      model.version = version++;
+      const core::WireModel wire = core::Seal(model);
+      RMX_ASSIGN_OR_RETURN(double t_sha, TimeMs([&] { return core::ComputeChecksum(wire).empty() ? Status::Internal("no checksum") : Status::Ok(); }));
+      core::Model opened;
+      RMX_ASSIGN_OR_RETURN(double t_open, TimeMs([&]() -> Status {
+        RMX_ASSIGN_OR_RETURN(opened, core::Open(wire));
+        return Status::Ok();
+      }));
+      RMX_ASSIGN_OR_RETURN(double t_cbor, TimeMs([&] { return core::FromCbor(wire.payload).status(); }));
+      RMX_ASSIGN_OR_RETURN(double t_val, TimeMs([&] { return registry.Validate(opened); }));
+      RMX_ASSIGN_OR_RETURN(double t_put, TimeMs([&] { return store->PutModel(wire, false, "received"); }));
+      sha.push_back(mb / t_sha * 1e3);
+      open.push_back(mb / t_open * 1e3);
+      cbor.push_back(mb / t_cbor * 1e3);
+      validate.push_back(mb / t_val * 1e3);
+      put.push_back(mb / t_put * 1e3);
+    }
+    const std::string n = sz.name;
+    Report(o, "intake", "sha256 " + n, Summarize(sha), "MB/s");
+    Report(o, "intake", "open (checksum+meta) " + n, Summarize(open), "MB/s");
+    Report(o, "intake", "cbor decode " + n, Summarize(cbor), "MB/s");
+    Report(o, "intake", "validate (decode+checks) " + n, Summarize(validate), "MB/s");
+    Report(o, "intake", "store put (commit) " + n, Summarize(put), "MB/s");
+  }
+  return Status::Ok();
+}
+
+}  // namespace rmx::bench
