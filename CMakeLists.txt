@@ -25,6 +25,11 @@ endif()
 if(RMX_ASAN AND RMX_TSAN)
   message(FATAL_ERROR "RMX_ASAN and RMX_TSAN cannot be combined")
 endif()
+# GCC 12's -Wmaybe-uninitialized misfires on libstdc++ (std::regex, std::function) once sanitizers
+# instrument it; it would stop -Werror builds on code that has no such bug.
+if((RMX_ASAN OR RMX_TSAN) AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  add_compile_options(-Wno-maybe-uninitialized)
+endif()
 if(RMX_ASAN)
   add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)
