@@ -192,3 +192,29 @@ TEST(Cbor, FieldHelpersNameTheFieldInErrors) {
 
 }  // namespace
 }  // namespace rmx::core
+
+namespace rmx::core {
+namespace {
+
+// Found by fuzzing: the CBOR reader recursed once per level until the stack overflowed (SIGSEGV at
+// ~100 000 levels of one-element arrays in the plain build, a few thousand under ASan).
+TEST(FromCbor, RefusesDeepNestingInsteadOfOverflowingTheStack) {
+  for (uint8_t open : {uint8_t(0x81), uint8_t(0xa1)}) {  // array of 1; map of 1 (key "", then the value)
+    Bytes deep;
+    for (int i = 0; i < 200000; i++) {
+      if (open == 0xa1) deep.push_back(0xa1), deep.push_back(0x60);
+      else deep.push_back(0x81);
+    }
+    deep.push_back(0x00);
+    auto r = FromCbor(deep);
+    ASSERT_FALSE(r.ok());
+    EXPECT_EQ(r.status().code(), Code::kCorrupt);
+    EXPECT_NE(r.status().message().find("deeper than"), std::string::npos) << r.status().message();
+  }
+  Bytes ok = {0x81, 0x81, 0x81, 0x00};  // [[[0]]]
+  ASSERT_TRUE(FromCbor(ok).ok());
+  EXPECT_EQ(FromCbor(ok)->dump(), "[[[0]]]");
+}
+
+}  // namespace
+}  // namespace rmx::core
