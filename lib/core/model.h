@@ -58,6 +58,9 @@ struct WireModel {
   std::string checksum;  // lowercase hex SHA-256 of CanonicalBytes()
   Bytes meta;            // CBOR {"v": envelope version, "features": [...], "provenance": {...}}
   Bytes payload;
+  // The owner's signature (lib/core/signature.h): CBOR {"cert", "sig"} over the header fields and the
+  // checksum, so it is not itself covered by the checksum. Empty = unsigned. Not yet carried by rmx/Model.
+  Bytes signature;
   size_t ByteSize() const { return meta.size() + payload.size(); }
 };
 
