@@ -38,7 +38,8 @@ Result<std::unique_ptr<Daemon>> Daemon::Create(const core::Config& config) {
     if (!s.ok()) return Status::InvalidArgument("sources[" + std::to_string(i) + "]." + s.message());
   }
   RMX_ASSIGN_OR_RETURN(std::unique_ptr<store::Store> store, store::Store::Open(config.store));
-  std::unique_ptr<Daemon> d(new Daemon(config, std::move(store)));
+  RMX_ASSIGN_OR_RETURN(std::unique_ptr<Security> security, Security::Create(config, store.get()));
+  std::unique_ptr<Daemon> d(new Daemon(config, std::move(store), std::move(security)));
   // Sensor-domain learners first: the others are fed their scores.
   for (const auto& l : config.learners)
     if (l.inputs_from.empty()) RMX_RETURN_IF_ERROR(d->host_.Add(l, config.domains.at(l.domain)));
@@ -47,9 +48,10 @@ Result<std::unique_ptr<Daemon>> Daemon::Create(const core::Config& config) {
   return d;
 }
 
-Daemon::Daemon(core::Config config, std::unique_ptr<store::Store> store)
+Daemon::Daemon(core::Config config, std::unique_ptr<store::Store> store, std::unique_ptr<Security> security)
     : config_(std::move(config)),
       store_(std::move(store)),
+      security_(std::move(security)),
       host_(config_.robot_id, store_.get(), &registry_, &stats_),
       incarnation_(uint64_t(NowMs())) {
   learn::RegisterBuiltinKinds(registry_);
@@ -76,7 +78,11 @@ Status Daemon::Start() {
   }
   host_.RestoreAll();
   net::BusOptions bo{config_.robot_id, config_.domain, config_.dds_config, config_.liveliness_lease_ms};
+  bo.extra_xml = security_->DdsSecurityXml();
+  bo.model_writer_optional = config_.security.dds;  // the permissions may forbid publishing models
   RMX_ASSIGN_OR_RETURN(bus_, net::Bus::Open(bo, this));
+  if (!bus_->can_publish_models())
+    spdlog::warn("this robot may not publish models (DDS permissions): {}", bus_->model_writer_error());
   transfer_->Attach(bus_.get());
   spdlog::info("robot {} on DDS domain {} (config: {}), store {}", config_.robot_id, config_.domain,
                bus_->config_source(), config_.store);
@@ -91,6 +97,7 @@ Status Daemon::Start() {
         learn_->Post([this, peer = m.peer, kind = m.kind] { OfferLatest(peer, kind); });
       });
   Announce();
+  if (auto held = security_->Held()) (void)bus_->PublishRevocation(*held);
   learn_->Post([this] {
     // Same version, same bytes as before the restart: republish, never re-version.
     for (const auto& name : host_.Names()) {
@@ -170,7 +177,12 @@ std::vector<std::string> Daemon::PeerFeatureSpace(const std::string& peer, const
 
 Status Daemon::Publish(const core::WireModel& wire) {
   if (!bus_) return Status::FailedPrecondition("not connected");
-  Status s = transfer_->Chunked(wire) ? transfer_->Offer(wire) : bus_->PublishModel(wire);
+  if (!bus_->can_publish_models()) {
+    stats_.Inc("publish_forbidden");
+    return Status::FailedPrecondition("this robot may not publish models: " + bus_->model_writer_error());
+  }
+  const core::WireModel signed_wire = security_->Sign(wire);
+  Status s = transfer_->Chunked(signed_wire) ? transfer_->Offer(signed_wire) : bus_->PublishModel(signed_wire);
   if (!s.ok()) {
     stats_.Inc("publish_failed");
     spdlog::error("publish {}: {}", core::ModelId(wire.owner, wire.learner, wire.version), s.ToString());
@@ -216,6 +228,7 @@ void Daemon::TrainAndPublish(const std::string& name) {
 
 void Daemon::OnAnnounce(net::AnnounceMsg&& m) {
   control_->Post([this, m = std::move(m)] {
+    if (security_->IsRevoked(m.robot_id)) return stats_.Inc("announces_dropped/revoked");
     if (m.robot_id == config_.robot_id) {
       stats_.Inc("announce_duplicate_robot_id");
       spdlog::error("another process announces our robot id {}: robot ids must be unique", m.robot_id);
@@ -253,6 +266,7 @@ void Daemon::OnMembership(net::MembershipMsg&& m) {
       stats_.Inc("memberships_dropped/" + reason);
       spdlog::debug("dropped membership {}/{}: {}", m.robot_id, m.context_id, reason);
     };
+    if (security_->IsRevoked(m.robot_id)) return drop("revoked");
     if (!peers_.IsAlive(m.robot_id)) return drop("unknown_peer");
     auto body = core::FromCbor(m.body);
     auto names = body.ok() ? core::StringsField(*body, "names") : Result<std::vector<std::string>>(body.status());
@@ -274,6 +288,7 @@ void Daemon::OnCertainty(net::CertaintyMsg&& m) {
       spdlog::debug("dropped certainty {}/{}/{}: {}", m.robot_id, m.learner, m.context_id, reason);
     };
     if (m.robot_id == config_.robot_id) return;  // our own, already stored when published
+    if (security_->IsRevoked(m.robot_id)) return drop("revoked");
     if (!peers_.IsAlive(m.robot_id)) return drop("unknown_peer");
     if (m.context_id.empty() || m.learner.empty()) return drop("malformed");
     if (!std::isfinite(m.prediction) || !std::isfinite(m.certainty)) return drop("not_finite");
@@ -291,6 +306,7 @@ void Daemon::OnMapping(net::MappingMsg&& m) {
   control_->Post([this, m = std::move(m)] {
     const std::string& other = m.proposer == config_.robot_id ? m.responder : m.proposer;
     if (m.proposer != config_.robot_id && m.responder != config_.robot_id) return;  // not ours
+    if (security_->IsRevoked(other)) return stats_.Inc("mapping_messages_dropped/revoked");
     if (!peers_.IsAlive(other)) {
       stats_.Inc("mapping_messages_dropped/unknown_peer");
       return;
@@ -302,11 +318,49 @@ void Daemon::OnMapping(net::MappingMsg&& m) {
 
 void Daemon::OfferLatest(const std::string& peer, const std::string& kind) {
   if (config_.merge_policy != "auto") return;  // merge policy off: received models are only stored
+  if (security_->IsRevoked(peer)) return;  // what it sent before its revocation stays unmerged
   for (const auto& stored : store_->LatestModels(peer)) {
     if (stored.wire.kind != kind) continue;
     auto model = core::Open(stored.wire);
     if (model.ok()) MergeReceived(*model);
   }
+}
+
+void Daemon::OnManifest(net::ManifestMsg&& m) {
+  // Signature and revocation before a single chunk is asked for (the signature covers the header
+  // and the checksum, which the manifest carries; the reassembled model is checked again at intake).
+  core::WireModel header{m.owner, m.learner, m.kind, m.version, m.schema, m.checksum, {}, {}, m.signature};
+  std::string detail;
+  if (const std::string reason = security_->CheckModel(header, &detail); !reason.empty()) {
+    stats_.Inc("manifests_dropped/" + reason);
+    spdlog::warn("dropped manifest {}: {}: {}", core::ModelId(m.owner, m.learner, m.version), reason, detail);
+    return;
+  }
+  transfer_->OnManifest(std::move(m));
+}
+
+void Daemon::OnChunkRequest(net::ChunkRequestMsg&& r) {
+  if (security_->IsRevoked(r.requester)) return stats_.Inc("chunk_requests_dropped/revoked");
+  transfer_->OnChunkRequest(std::move(r));
+}
+
+void Daemon::OnRevocation(net::RevocationMsg&& m) {
+  control_->Post([this, m = std::move(m)] {
+    auto adopted = security_->Receive(m);
+    if (!adopted.ok()) {
+      stats_.Inc("revocations_dropped");
+      spdlog::warn("dropped revocation list {} from {}: {}", m.serial, m.issuer, adopted.status().ToString());
+      return;
+    }
+    if (!*adopted) return;  // not newer than the one held
+    stats_.Inc("revocations_adopted");
+    // Pass it on (robots that were away get it from us), and stop treating revoked peers as alive.
+    if (auto held = security_->Held(); held && bus_) (void)bus_->PublishRevocation(*held);
+    const int64_t now = NowMs();
+    for (const auto& p : peers_.List())
+      if (p.alive && security_->IsRevoked(p.robot_id) && peers_.Gone(p.robot_id, false, now))
+        spdlog::warn("peer {} is revoked: ignored from now on", p.robot_id);
+  });
 }
 
 void Daemon::OnCommand(net::CommandMsg&& m) {
@@ -324,6 +378,8 @@ void Daemon::IntakeModel(const core::WireModel& wire) {
     spdlog::warn("dropped model {} ({} bytes): {}: {}", id, wire.ByteSize(), reason, detail);
   };
   if (wire.owner == config_.robot_id) return drop("own_robot_id", "a peer publishes under our robot id");
+  // Signature and revocation first: nothing of an unverified model is decoded.
+  if (std::string detail, reason = security_->CheckModel(wire, &detail); !reason.empty()) return drop(reason, detail);
   // Verify before decoding anything.
   auto model = core::Open(wire);
   if (!model.ok()) {

@@ -16,6 +16,7 @@
 #include "negotiator.h"
 #include "net/bus.h"
 #include "peer_table.h"
+#include "security.h"
 #include "stats.h"
 #include "store/store.h"
 #include "transfer.h"
@@ -44,12 +45,13 @@ class Daemon : public net::BusHandler {
   void OnLabel(net::LabelMsg&& m) override;
   void OnMapping(net::MappingMsg&& m) override;
   void OnCommand(net::CommandMsg&& m) override;
-  void OnManifest(net::ManifestMsg&& m) override { transfer_->OnManifest(std::move(m)); }
-  void OnChunkRequest(net::ChunkRequestMsg&& r) override { transfer_->OnChunkRequest(std::move(r)); }
+  void OnManifest(net::ManifestMsg&& m) override;
+  void OnChunkRequest(net::ChunkRequestMsg&& r) override;
+  void OnRevocation(net::RevocationMsg&& m) override;
   void OnChunk(net::ChunkMsg&& c) override { transfer_->OnChunk(std::move(c)); }
 
  private:
-  Daemon(core::Config config, std::unique_ptr<store::Store> store);
+  Daemon(core::Config config, std::unique_ptr<store::Store> store, std::unique_ptr<Security> security);
 
   // Model intake (control executor): verify, validate, deduplicate, store, then offer to learners.
   void IntakeModel(const core::WireModel& wire);
@@ -95,6 +97,7 @@ class Daemon : public net::BusHandler {
 
   core::Config config_;
   std::unique_ptr<store::Store> store_;
+  std::unique_ptr<Security> security_;  // signatures, revocation, DDS Security section (security.h)
   learn::Registry registry_;
   Stats stats_;
   PeerTable peers_;

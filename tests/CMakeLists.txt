@@ -28,7 +28,7 @@ if(integration_srcs AND TARGET rmxd AND TARGET rmxctl)
   target_include_directories(integration_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(integration_tests PRIVATE
     RMX_BIN_DIR="${CMAKE_BINARY_DIR}/bin" RMX_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
-  add_dependencies(integration_tests rmxd rmxctl)
+  add_dependencies(integration_tests rmxd rmxctl rmx-inject rmx-revoke)
   gtest_discover_tests(integration_tests PROPERTIES LABELS integration RUN_SERIAL TRUE TIMEOUT 180 DISCOVERY_TIMEOUT 60)
 endif()
 

@@ -27,6 +27,10 @@ target_include_directories(rmx_team PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(rmx_team PUBLIC rmx_net rmx_core rmx_progress)
 
 # Test utility: publishes valid or deliberately broken models of any size (integration tests, rmx-bench).
+# The team CA's revocation lists, signed and published (docs/security.md).
+add_executable(rmx-revoke rmxrevoke/main.cc)
+target_link_libraries(rmx-revoke PRIVATE rmx_net rmx_core CLI11::CLI11)
+
 add_executable(rmx-inject rmxinject/main.cc)
 target_link_libraries(rmx-inject PRIVATE rmx_team rmx_sync rmx_net rmx_learn rmx_core CLI11::CLI11)
 

@@ -6,7 +6,8 @@
 # only, and the same key then signs the robot's models.
 #
 # Usage: config/security/make-team.sh OUT_DIR ROBOT... [--subscribe-only ROBOT...]
-#   Robots after --subscribe-only may read every topic but publish no model (rmx/Model).
+#   Robots after --subscribe-only may read every topic but publish no model: not rmx/Model2, rmx/ModelManifest2
+#   (any rmx/Model* topic) nor rmx/Chunk.
 # Layout: OUT_DIR/ca.pem ca.key governance.p7s, OUT_DIR/<robot>/cert.pem key.pem permissions.p7s, and
 # <robot>/cyclonedds.xml (secured loopback config with that identity, for rmxctl --dds-config and tools).
 # A robot's config then says "security": {"team_dir": "OUT_DIR", "dds": true, "require_signatures": true}.
@@ -72,12 +73,11 @@ make_robot() {  # robot, may_publish_models (1/0)
   fi
   local subject
   subject=$(openssl x509 -noout -subject -nameopt RFC2253 -in "$r/cert.pem" | sed 's/^subject=//')
-  local deny=""
+  # What the robot may publish. A subscribe-only robot gets an explicit list without the model topics
+  # (rmx/Model*, rmx/Chunk): Cyclone refuses to create a topic that a deny rule names, even for reading.
+  local publish_topics="<topic>*</topic>"
   if [ "$publish" = 0 ]; then
-    deny="      <deny_rule>
-        <domains><id_range><min>0</min><max>230</max></id_range></domains>
-        <publish><topics><topic>rmx/Model</topic></topics><partitions><partition>*</partition></partitions></publish>
-      </deny_rule>"
+    publish_topics="<topic>rmx/Announce</topic><topic>rmx/Membership</topic><topic>rmx/Certainty</topic><topic>rmx/Label</topic><topic>rmx/Mapping</topic><topic>rmx/Command</topic><topic>rmx/Reply</topic><topic>rmx/Revocation</topic><topic>rmx/ChunkRequest</topic>"
   fi
   cat > "$r/permissions.xml" <<XML
 <?xml version="1.0" encoding="UTF-8"?>
@@ -87,10 +87,9 @@ make_robot() {  # robot, may_publish_models (1/0)
     <grant name="$r">
       <subject_name>$subject</subject_name>
       <validity><not_before>$not_before</not_before><not_after>$not_after</not_after></validity>
-$deny
       <allow_rule>
         <domains><id_range><min>0</min><max>230</max></id_range></domains>
-        <publish><topics><topic>*</topic></topics><partitions><partition>*</partition></partitions></publish>
+        <publish><topics>$publish_topics</topics><partitions><partition>*</partition></partitions></publish>
         <subscribe><topics><topic>*</topic></topics><partitions><partition>*</partition></partitions></subscribe>
       </allow_rule>
       <default>DENY</default>

@@ -73,6 +73,11 @@ N BuildSchema() {
       {"publish", N::Object("Publishing.", {
           {"on_train", N::Bool("Publish each new model version as soon as it is stored.").Default("true")},
       }).Default("{}")},
+      {"security", N::Object("Team PKI made by config/security/make-team.sh: model signatures, revocation lists, DDS Security (docs/security.md).", {
+          {"team_dir", N::String("Directory made by make-team.sh (ca.pem, <robot_id>/cert.pem, key.pem, permissions.p7s). With it, this robot signs its models when it has a key there, and obeys the revocation lists the team CA signs.").Default("\"\"")},
+          {"require_signatures", N::Bool("Refuse a peer's model (and chunked manifest) unless its owner signed it with a certificate of the team CA; checked before anything is decoded. Needs team_dir.").Default("false")},
+          {"dds", N::Bool("Turn on DDS Security (authentication, access control, encryption) with the team's certificates, governance and this robot's permissions. Needs team_dir. rmxctl then needs a secured Cyclone config too (--dds-config TEAM_DIR/<robot>/cyclonedds.xml).").Default("false")},
+      }).Default("{}")},
       {"transfer", N::Object("Model transfer (docs/wire.md#chunked-model-transfer). The progress of chunked transfers (held/total, rate, time left, state) is shown by `rmxctl transfers` and `rmxctl watch`.", {
           {"chunked_min_bytes", N::Int("Models whose envelope is at least this large travel as a manifest plus content-addressed chunks (a receiver fetches only the chunks it lacks); smaller ones as one rmx/Model sample.", 0, 9.0e15).Default("1048576")},
           {"peer_budget_bytes_per_s", N::Int("Bandwidth this robot spends sending chunks to any one peer, in bytes per second; 0 = unlimited.", 0, 9.0e15).Default("0")},
@@ -208,6 +213,14 @@ Result<Config> ParseConfig(const std::string& text) {
     c.negotiation_timeout_ms = Get<int>(sc, "negotiation_timeout_ms", c.negotiation_timeout_ms);
   }
   if (doc.contains("publish")) c.publish_on_train = Get<bool>(doc["publish"], "on_train", true);
+  if (doc.contains("security")) {
+    const Json& s = doc["security"];
+    c.security.team_dir = Get<std::string>(s, "team_dir", "");
+    c.security.require_signatures = Get<bool>(s, "require_signatures", false);
+    c.security.dds = Get<bool>(s, "dds", false);
+    if ((c.security.require_signatures || c.security.dds) && c.security.team_dir.empty())
+      return Invalid("security.team_dir: needed by security.require_signatures and security.dds");
+  }
   if (doc.contains("transfer")) {
     c.chunked_min_bytes = Get<uint64_t>(doc["transfer"], "chunked_min_bytes", c.chunked_min_bytes);
     c.peer_budget_bytes_per_s = Get<uint64_t>(doc["transfer"], "peer_budget_bytes_per_s", c.peer_budget_bytes_per_s);

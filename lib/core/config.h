@@ -40,6 +40,13 @@ struct SourceConfig {
   int world_objects = 34;
 };
 
+// The team PKI (config/security/make-team.sh; docs/security.md).
+struct SecurityConfig {
+  std::string team_dir;             // make-team.sh output: ca.pem, <robot_id>/{cert,key,permissions}
+  bool require_signatures = false;  // refuse peers' models without a valid owner's signature
+  bool dds = false;                 // DDS Security with the team's certificates and permissions
+};
+
 struct Config {
   std::string robot_id;
   int domain = 0;
@@ -62,6 +69,7 @@ struct Config {
   double mapping_threshold = 0.0;    // minimum confusion-matrix value of a mapped pair
   bool mapping_mutual = true;        // a pair must be the best of its row and of its column
   int negotiation_timeout_ms = 10000;
+  SecurityConfig security;
 
   const LearnerConfig* FindLearner(const std::string& name) const;
 };

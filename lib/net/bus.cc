@@ -24,6 +24,9 @@ struct Bus::Impl {
   Reader<ManifestMsg> manifest_r;
   Reader<ChunkRequestMsg> chunk_request_r;
   Reader<ChunkMsg> chunk_r;
+  Writer<RevocationMsg> revocation_w;
+  Reader<RevocationMsg> revocation_r;
+  std::string model_writer_error;  // why there is no model writer (model_writer_optional)
   Reader<AnnounceMsg> announce_r;
   Reader<core::WireModel> model_r;
   Reader<MembershipMsg> membership_r;
@@ -40,7 +43,7 @@ struct Bus::Impl {
 };
 
 Status Bus::Impl::Create(const BusOptions& o) {
-  RMX_ASSIGN_OR_RETURN(participant, Participant::Open({o.domain, o.dds_config, "rmxd " + o.robot_id}));
+  RMX_ASSIGN_OR_RETURN(participant, Participant::Open({o.domain, o.dds_config, "rmxd " + o.robot_id, o.extra_xml}));
   const dds_entity_t pp = participant.get();
   // Ignore our own samples: a daemon never receives what it published.
   auto local = [](Qos q) {
@@ -48,7 +51,13 @@ Status Bus::Impl::Create(const BusOptions& o) {
     return q;
   };
   RMX_ASSIGN_OR_RETURN(announce_w, Writer<AnnounceMsg>::Create(pp, AnnounceQos(o.liveliness_lease_ms)));
-  RMX_ASSIGN_OR_RETURN(model_w, Writer<core::WireModel>::Create(pp, ModelQos()));
+  if (auto w = Writer<core::WireModel>::Create(pp, ModelQos()); w.ok()) {
+    model_w = std::move(w).value();
+  } else if (o.model_writer_optional) {
+    model_writer_error = w.status().message();
+  } else {
+    return w.status();
+  }
   RMX_ASSIGN_OR_RETURN(membership_w, Writer<MembershipMsg>::Create(pp, StreamQos()));
   RMX_ASSIGN_OR_RETURN(certainty_w, Writer<CertaintyMsg>::Create(pp, StreamQos()));
   RMX_ASSIGN_OR_RETURN(label_w, Writer<LabelMsg>::Create(pp, StreamQos()));
@@ -62,9 +71,19 @@ Status Bus::Impl::Create(const BusOptions& o) {
   RMX_ASSIGN_OR_RETURN(label_r, Reader<LabelMsg>::Create(pp, local(StreamQos())));
   RMX_ASSIGN_OR_RETURN(mapping_r, Reader<MappingMsg>::Create(pp, local(MappingQos())));
   RMX_ASSIGN_OR_RETURN(command_r, Reader<CommandMsg>::Create(pp, CommandQos(o.robot_id)));
-  RMX_ASSIGN_OR_RETURN(manifest_w, Writer<ManifestMsg>::Create(pp, ModelQos()));
+  if (auto w = Writer<ManifestMsg>::Create(pp, ModelQos()); w.ok()) {
+    manifest_w = std::move(w).value();
+  } else if (!o.model_writer_optional) {
+    return w.status();
+  }
+  RMX_ASSIGN_OR_RETURN(revocation_w, Writer<RevocationMsg>::Create(pp, MappingQos()));
+  RMX_ASSIGN_OR_RETURN(revocation_r, Reader<RevocationMsg>::Create(pp, local(MappingQos())));
   RMX_ASSIGN_OR_RETURN(chunk_request_w, Writer<ChunkRequestMsg>::Create(pp, MappingQos()));
-  RMX_ASSIGN_OR_RETURN(chunk_w, Writer<ChunkMsg>::Create(pp, ChunkQos()));
+  if (auto w = Writer<ChunkMsg>::Create(pp, ChunkQos()); w.ok()) {
+    chunk_w = std::move(w).value();
+  } else if (!o.model_writer_optional) {
+    return w.status();
+  }
   RMX_ASSIGN_OR_RETURN(manifest_r, Reader<ManifestMsg>::Create(pp, local(ModelQos())));
   RMX_ASSIGN_OR_RETURN(chunk_request_r, Reader<ChunkRequestMsg>::Create(pp, local(MappingQos())));
   RMX_ASSIGN_OR_RETURN(chunk_r, Reader<ChunkMsg>::Create(pp, local(ChunkQos())));
@@ -74,7 +93,7 @@ Status Bus::Impl::Create(const BusOptions& o) {
   RMX_RETURN_IF_ERROR(DdsStatus(dds_waitset_attach(waitset, stop, 0), "attach guard"));
   const dds_entity_t readers[] = {announce_r.get(), model_r.get(), membership_r.get(), certainty_r.get(),
                                   label_r.get(), mapping_r.get(), command_r.get(),
-                                  manifest_r.get(), chunk_request_r.get(), chunk_r.get()};
+                                  manifest_r.get(), chunk_request_r.get(), chunk_r.get(), revocation_r.get()};
   for (dds_entity_t rd : readers) {
     RMX_ASSIGN_OR_RETURN(dds_entity_t cond, Checked(dds_create_readcondition(rd, DDS_ANY_STATE), "read condition"));
     RMX_RETURN_IF_ERROR(DdsStatus(dds_waitset_attach(waitset, cond, rd), "attach read condition"));
@@ -114,6 +133,8 @@ void Bus::Impl::Run() {
         chunk_request_r.TakeAll([&](ChunkRequestMsg&& m, const dds_sample_info_t&) { handler->OnChunkRequest(std::move(m)); });
       } else if (rd == chunk_r.get()) {
         chunk_r.TakeAll([&](ChunkMsg&& m, const dds_sample_info_t&) { handler->OnChunk(std::move(m)); });
+      } else if (rd == revocation_r.get()) {
+        revocation_r.TakeAll([&](RevocationMsg&& m, const dds_sample_info_t&) { handler->OnRevocation(std::move(m)); });
       }
     }
   }
@@ -146,6 +167,7 @@ Status Bus::Leave(const std::string& robot_id) {
   return DdsStatus(dds_wait_for_acks(impl_->announce_w.get(), DDS_MSECS(500)), "wait for acks of leave");
 }
 Status Bus::PublishModel(const core::WireModel& m) {
+  if (!impl_->model_w.get()) return Status::FailedPrecondition("no model writer: " + impl_->model_writer_error);
   std::lock_guard<std::mutex> lock(impl_->write_mu);
   return impl_->model_w.Write(m);
 }
@@ -167,9 +189,19 @@ Status Bus::SendReply(const ReplyMsg& m) {
   return impl_->reply_w.Unregister(m);
 }
 
-Status Bus::PublishManifest(const ManifestMsg& m) { return impl_->manifest_w.Write(m); }
+Status Bus::PublishManifest(const ManifestMsg& m) {
+  if (!impl_->manifest_w.get()) return Status::FailedPrecondition("no manifest writer: " + impl_->model_writer_error);
+  return impl_->manifest_w.Write(m);
+}
+Status Bus::PublishRevocation(const RevocationMsg& m) { return impl_->revocation_w.Write(m); }
+Status Bus::FlushRevocations(int timeout_ms) {
+  return DdsStatus(dds_wait_for_acks(impl_->revocation_w.get(), DDS_MSECS(timeout_ms)), "wait for revocation acks");
+}
+bool Bus::can_publish_models() const { return impl_->model_w.get() != 0; }
+const std::string& Bus::model_writer_error() const { return impl_->model_writer_error; }
 Status Bus::RequestChunks(const ChunkRequestMsg& m) { return impl_->chunk_request_w.Write(m); }
 Status Bus::SendChunk(const ChunkMsg& m) {
+  if (!impl_->chunk_w.get()) return Status::FailedPrecondition("no chunk writer: " + impl_->model_writer_error);
   RMX_RETURN_IF_ERROR(impl_->chunk_w.Write(m));
   return impl_->chunk_w.Unregister(m);
 }

@@ -30,6 +30,8 @@ class BusHandler {
   virtual void OnManifest(ManifestMsg&&) {}
   virtual void OnChunkRequest(ChunkRequestMsg&&) {}
   virtual void OnChunk(ChunkMsg&&) {}
+  // A revocation list: verify it before use (anyone on the domain may publish one).
+  virtual void OnRevocation(RevocationMsg&&) {}
 };
 
 struct BusOptions {
@@ -37,6 +39,11 @@ struct BusOptions {
   int domain = 0;
   std::string dds_config;     // see net/participant.h for the order of sources
   int liveliness_lease_ms = 2000;
+  // With DDS Security the permissions may forbid publishing models: then the bus opens without the
+  // model and manifest writers, and PublishModel / PublishManifest fail with kFailedPrecondition,
+  // instead of the whole bus failing.
+  bool model_writer_optional = false;
+  std::string extra_xml = "";  // see DdsSetup::extra_xml
 };
 
 class Bus {
@@ -64,6 +71,12 @@ class Bus {
   Status PublishManifest(const ManifestMsg& m);
   Status RequestChunks(const ChunkRequestMsg& m);
   Status SendChunk(const ChunkMsg& m);
+  // Revocation lists (transient-local, keep-last 1 per issuer); FlushRevocations waits for acks.
+  Status PublishRevocation(const RevocationMsg& m);
+  Status FlushRevocations(int timeout_ms);
+  // False when the permissions forbade the model writer (model_writer_optional); then the reason.
+  bool can_publish_models() const;
+  const std::string& model_writer_error() const;
   // Waits until every matched reader acknowledged our model samples (or the timeout passed: kTimeout).
   Status FlushModels(int timeout_ms);
   // Waits until our model writer is matched with at least `count` readers (kTimeout otherwise). A

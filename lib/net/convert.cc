@@ -79,6 +79,7 @@ ManifestIdl ToIdl(const ManifestMsg& m) {
   s.sizes._buffer = const_cast<uint32_t*>(m.sizes.data());
   s.sizes._length = s.sizes._maximum = uint32_t(m.sizes.size());
   s.sizes._release = false;
+  s.signature = Octets(m.signature);
   return h;
 }
 
@@ -103,7 +104,7 @@ rmx_Chunk ToIdl(const ChunkMsg& m) {
 
 ManifestMsg FromIdl(const rmx_ModelManifest& s) {
   ManifestMsg m{Str(s.owner), Str(s.learner), Str(s.kind), s.version, s.schema, Str(s.checksum), Octets(s.meta),
-                s.payload_bytes, HexDigests(s.digests), {}};
+                s.payload_bytes, HexDigests(s.digests), {}, Octets(s.signature)};
   if (s.sizes._buffer) m.sizes.assign(s.sizes._buffer, s.sizes._buffer + s.sizes._length);
   return m;
 }
@@ -134,8 +135,20 @@ rmx_Model ToIdl(const core::WireModel& m) {
   s.checksum = Str(m.checksum);
   s.meta = Octets(m.meta);
   s.payload = Octets(m.payload);
+  s.signature = Octets(m.signature);
   return s;
 }
+
+rmx_Revocation ToIdl(const RevocationMsg& m) {
+  rmx_Revocation s{};
+  s.issuer = Str(m.issuer);
+  s.serial = m.serial;
+  s.body = Octets(m.body);
+  s.signature = Octets(m.signature);
+  return s;
+}
+
+RevocationMsg FromIdl(const rmx_Revocation& s) { return {Str(s.issuer), s.serial, Octets(s.body), Octets(s.signature)}; }
 
 rmx_Membership ToIdl(const MembershipMsg& m) {
   rmx_Membership s{};
@@ -215,6 +228,7 @@ core::WireModel FromIdl(const rmx_Model& s) {
   m.checksum = Str(s.checksum);
   m.meta = Octets(s.meta);
   m.payload = Octets(s.payload);
+  m.signature = Octets(s.signature);
   return m;
 }
 

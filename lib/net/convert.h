@@ -17,6 +17,7 @@ rmx_Label ToIdl(const LabelMsg& m);
 rmx_Mapping ToIdl(const MappingMsg& m);
 rmx_Command ToIdl(const CommandMsg& m);
 rmx_Reply ToIdl(const ReplyMsg& m);
+rmx_Revocation ToIdl(const RevocationMsg& m);
 rmx_Chunk ToIdl(const ChunkMsg& m);
 
 // These own buffers for the raw digests: keep the holder alive while the IDL struct is used.
@@ -39,6 +40,7 @@ LabelMsg FromIdl(const rmx_Label& s);
 MappingMsg FromIdl(const rmx_Mapping& s);
 CommandMsg FromIdl(const rmx_Command& s);
 ReplyMsg FromIdl(const rmx_Reply& s);
+RevocationMsg FromIdl(const rmx_Revocation& s);
 ManifestMsg FromIdl(const rmx_ModelManifest& s);
 ChunkRequestMsg FromIdl(const rmx_ChunkRequest& s);
 ChunkMsg FromIdl(const rmx_Chunk& s);

@@ -12,15 +12,16 @@ namespace rmx::net {
 
 template <typename Msg> struct Topic;
 template <> struct Topic<AnnounceMsg> { using Idl = rmx_Announce; static constexpr const dds_topic_descriptor_t* kDesc = &rmx_Announce_desc; static constexpr const char* kName = "rmx/Announce"; };
-template <> struct Topic<core::WireModel> { using Idl = rmx_Model; static constexpr const dds_topic_descriptor_t* kDesc = &rmx_Model_desc; static constexpr const char* kName = "rmx/Model"; };
+template <> struct Topic<core::WireModel> { using Idl = rmx_Model; static constexpr const dds_topic_descriptor_t* kDesc = &rmx_Model_desc; static constexpr const char* kName = "rmx/Model2"; };
 template <> struct Topic<MembershipMsg> { using Idl = rmx_Membership; static constexpr const dds_topic_descriptor_t* kDesc = &rmx_Membership_desc; static constexpr const char* kName = "rmx/Membership"; };
 template <> struct Topic<CertaintyMsg> { using Idl = rmx_Certainty; static constexpr const dds_topic_descriptor_t* kDesc = &rmx_Certainty_desc; static constexpr const char* kName = "rmx/Certainty"; };
 template <> struct Topic<LabelMsg> { using Idl = rmx_Label; static constexpr const dds_topic_descriptor_t* kDesc = &rmx_Label_desc; static constexpr const char* kName = "rmx/Label"; };
 template <> struct Topic<MappingMsg> { using Idl = rmx_Mapping; static constexpr const dds_topic_descriptor_t* kDesc = &rmx_Mapping_desc; static constexpr const char* kName = "rmx/Mapping"; };
 template <> struct Topic<CommandMsg> { using Idl = rmx_Command; static constexpr const dds_topic_descriptor_t* kDesc = &rmx_Command_desc; static constexpr const char* kName = "rmx/Command"; };
-template <> struct Topic<ManifestMsg> { using Idl = rmx_ModelManifest; static constexpr const dds_topic_descriptor_t* kDesc = &rmx_ModelManifest_desc; static constexpr const char* kName = "rmx/ModelManifest"; };
+template <> struct Topic<ManifestMsg> { using Idl = rmx_ModelManifest; static constexpr const dds_topic_descriptor_t* kDesc = &rmx_ModelManifest_desc; static constexpr const char* kName = "rmx/ModelManifest2"; };
 template <> struct Topic<ChunkRequestMsg> { using Idl = rmx_ChunkRequest; static constexpr const dds_topic_descriptor_t* kDesc = &rmx_ChunkRequest_desc; static constexpr const char* kName = "rmx/ChunkRequest"; };
 template <> struct Topic<ChunkMsg> { using Idl = rmx_Chunk; static constexpr const dds_topic_descriptor_t* kDesc = &rmx_Chunk_desc; static constexpr const char* kName = "rmx/Chunk"; };
+template <> struct Topic<RevocationMsg> { using Idl = rmx_Revocation; static constexpr const dds_topic_descriptor_t* kDesc = &rmx_Revocation_desc; static constexpr const char* kName = "rmx/Revocation"; };
 template <> struct Topic<ReplyMsg> { using Idl = rmx_Reply; static constexpr const dds_topic_descriptor_t* kDesc = &rmx_Reply_desc; static constexpr const char* kName = "rmx/Reply"; };
 
 // The sample to hand to dds_write: the IDL struct itself, or the struct inside a holder that owns

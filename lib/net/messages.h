@@ -84,6 +84,7 @@ struct ManifestMsg {
   uint64_t payload_bytes = 0;
   std::vector<std::string> digests;  // in payload order
   std::vector<uint32_t> sizes;
+  core::Bytes signature;  // as core::WireModel::signature
 };
 
 struct ChunkRequestMsg {
@@ -100,7 +101,16 @@ struct ChunkMsg {
   core::Bytes data;
 };
 
-// The rmx wire protocol version carried in Announce.
-inline constexpr uint32_t kProtocolVersion = 1;
+// A revocation list signed by the team CA (lib/core/signature.h).
+struct RevocationMsg {
+  std::string issuer;
+  uint64_t serial = 0;
+  core::Bytes body;       // core::EncodeRevocationList
+  core::Bytes signature;  // the team CA's
+};
+
+// The rmx wire protocol version carried in Announce. 2: models and manifests carry the owner's
+// signature (topics rmx/Model2, rmx/ModelManifest2); rmx/Revocation.
+inline constexpr uint32_t kProtocolVersion = 2;
 
 }  // namespace rmx::net

@@ -64,6 +64,11 @@ Result<Participant> Participant::Open(const DdsSetup& setup) {
     config = BuiltinLoopbackConfig();
     p.source_ = "built-in loopback";
   }
+  if (!setup.extra_xml.empty()) {
+    if (config.empty()) config = std::getenv("CYCLONEDDS_URI");  // as Cyclone would read it
+    config += "," + setup.extra_xml;
+    p.source_ += " + security";
+  }
   if (!config.empty()) {
     RMX_ASSIGN_OR_RETURN(p.domain_, ShareDomain(setup.domain, config, p.source_));
   }

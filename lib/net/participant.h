@@ -16,6 +16,9 @@ struct DdsSetup {
   int domain = 0;
   std::string dds_config;
   std::string name;  // participant user data, e.g. "rmxd robot-a"
+  // A Cyclone config fragment merged over whichever config the rules above chose (Cyclone takes a
+  // comma-separated list and merges it in order), e.g. the daemon's <Security> section.
+  std::string extra_xml = "";
 };
 
 // Owns one participant and a share of its domain; deleting it deletes all its endpoints. Cyclone

@@ -13,6 +13,7 @@
 #include "core/allocator.h"
 #include "core/cbor.h"
 #include "core/model.h"
+#include "core/signature.h"
 #include "learn/property_learner.h"
 #include "learn/registry.h"
 #include "net/bus.h"
@@ -81,6 +82,24 @@ Result<core::Model> ValidModel(const std::string& owner, const std::string& lear
 
 }  // namespace
 
+// Signs `wire` with robot `who`'s key from a make-team.sh directory. When `who` is not the owner, this
+// is a forger: it signs the owner's envelope with its own key and certificate (wrong_signer).
+rmx::Status SignAs(core::WireModel& wire, const std::string& team_dir, const std::string& who) {
+  RMX_ASSIGN_OR_RETURN(auto signer, core::ModelSigner::Load(team_dir + "/" + who + "/cert.pem", team_dir + "/" + who + "/key.pem"));
+  core::WireModel as_signer = wire;
+  as_signer.owner = who;  // Sign() refuses another robot's model
+  RMX_RETURN_IF_ERROR(signer->Sign(as_signer));
+  if (who == wire.owner) {
+    wire.signature = as_signer.signature;
+    return rmx::Status::Ok();
+  }
+  RMX_ASSIGN_OR_RETURN(core::Bytes sig, signer->SignBytes(core::SignedEnvelopeBytes(wire)));
+  RMX_ASSIGN_OR_RETURN(core::Json doc, core::FromCbor(as_signer.signature));
+  doc["sig"] = core::Json::binary(sig);
+  wire.signature = core::ToCbor(doc);
+  return rmx::Status::Ok();
+}
+
 int main(int argc, char** argv) {
   rmx::core::KeepFreedMemoryForReuse();  // as rmxd does
   CLI::App app{"rmx-inject: publish one valid or deliberately broken model (for tests)"};
@@ -92,6 +111,7 @@ int main(int argc, char** argv) {
   bool json = false, chunked = false;
   uint64_t budget = 0;
   int linger_ms = 3000;
+  std::string team_dir, sign_as, via;
   app.add_option("--domain", domain, "DDS domain id")->check(CLI::Range(0, 232));
   app.add_option("--owner", owner, "robot id to publish as");
   app.add_option("--learner", learner, "learner name");
@@ -108,8 +128,11 @@ int main(int argc, char** argv) {
   app.add_flag("--chunked", chunked, "offer the models as manifest + chunks and serve chunk requests until idle");
   app.add_option("--budget-bytes-per-s", budget, "with --chunked: bandwidth per requesting peer (0 = unlimited)");
   app.add_option("--linger-ms", linger_ms, "with --chunked: exit after this long without a chunk request");
-  app.add_option("--mode", mode, "what to send")
-      ->check(CLI::IsMember({"valid", "flip-payload", "flip-meta", "unknown-kind", "newer-schema", "bad-payload"}));
+  app.add_option("--team-dir", team_dir, "make-team.sh directory: sign the models (with --sign-as's key, default the owner's)");
+  app.add_option("--sign-as", sign_as, "robot whose key signs the models (a forger's when it is not the owner)");
+  app.add_option("--via", via, "robot id of the publishing participant (a relay), default the owner");
+  app.add_option("--mode", mode, "what to send (tamper-signed: change the payload after signing and fix the checksum)")
+      ->check(CLI::IsMember({"valid", "flip-payload", "flip-meta", "unknown-kind", "newer-schema", "bad-payload", "tamper-signed"}));
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -129,6 +152,14 @@ int main(int argc, char** argv) {
     core::WireModel wire = core::Seal(*model);  // a consistent checksum for the modes above
     if (mode == "flip-payload") wire.payload[wire.payload.size() / 2] ^= 0x01;
     if (mode == "flip-meta") wire.meta[wire.meta.size() / 2] ^= 0x01;
+    if (!team_dir.empty()) {
+      if (rmx::Status s = SignAs(wire, team_dir, sign_as.empty() ? owner : sign_as); !s.ok())
+        return std::fprintf(stderr, "rmx-inject: sign: %s\n", s.ToString().c_str()), 2;
+    }
+    if (mode == "tamper-signed") {  // a relay that changes the model and makes the checksum match again
+      wire.payload[wire.payload.size() / 2] ^= 0x01;
+      wire.checksum = core::ComputeChecksum(wire);
+    }
     wires.push_back(std::move(wire));
   }
   const auto wall_us = [] {
@@ -137,7 +168,7 @@ int main(int argc, char** argv) {
   };
 
   Waiter waiter(wait_for);
-  auto bus = net::Bus::Open({owner, domain, dds_config, 2000}, &waiter);
+  auto bus = net::Bus::Open({via.empty() ? owner : via, domain, dds_config, 2000}, &waiter);
   if (!bus.ok()) return std::fprintf(stderr, "rmx-inject: %s\n", bus.status().ToString().c_str()), 1;
   if (!wait_for.empty() && !waiter.WaitSeen(timeout_ms))
     return std::fprintf(stderr, "rmx-inject: robot %s not seen within %d ms\n", wait_for.c_str(), timeout_ms), 1;

@@ -108,6 +108,26 @@ TEST(Config, OnlyRobotIdIsRequired) {
   EXPECT_TRUE(r->sources.empty());
 }
 
+TEST(Config, SecurityDefaultsOffAndNeedsATeamDirectory) {
+  Result<Config> plain = ParseConfig(R"({"robot_id": "solo"})");
+  ASSERT_TRUE(plain.ok());
+  EXPECT_TRUE(plain->security.team_dir.empty());
+  EXPECT_FALSE(plain->security.require_signatures);
+  EXPECT_FALSE(plain->security.dds);
+  Result<Config> on = ParseConfig(R"({"robot_id": "a", "security": {"team_dir": "/etc/rmx/team", "dds": true,
+      "require_signatures": true}})");
+  ASSERT_TRUE(on.ok()) << on.status().ToString();
+  EXPECT_EQ(on->security.team_dir, "/etc/rmx/team");
+  EXPECT_TRUE(on->security.dds);
+  EXPECT_TRUE(on->security.require_signatures);
+  for (const char* text : {R"({"robot_id": "a", "security": {"require_signatures": true}})",
+                           R"({"robot_id": "a", "security": {"dds": true}})"}) {
+    Result<Config> r = ParseConfig(text);
+    EXPECT_TRUE(IsError(r, Code::kInvalidArgument, "security.team_dir")) << text;
+  }
+  EXPECT_FALSE(ParseConfig(R"({"robot_id": "a", "security": {"team-dir": "x"}})").ok());  // a typo is an error
+}
+
 TEST(Config, ExplicitValuesOverrideDefaults) {
   Result<Config> r = ParseConfig(With(R"("domain": 232, "dds_config": "cyclone.xml", "store": "/tmp/a.db",
       "log_level": "debug", "liveliness_lease_ms": 100, "merge": {"policy": "off"},
