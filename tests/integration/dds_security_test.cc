@@ -82,7 +82,9 @@ TEST(DdsSecurity, TeamExchangesOutsiderMatchesNothingSubscribeOnlyCannotPublish)
     }
     EXPECT_FALSE(HoldsFrom(cfg, robot, "robot-x")) << robot;
     EXPECT_FALSE(HoldsFrom(cfg, robot, "robot-q")) << robot;
-    EXPECT_FALSE(HoldsFrom(cfg, robot, "robot-s")) << robot << " holds the subscribe-only robot's model";
+    if (robot != "robot-s") {
+      EXPECT_FALSE(HoldsFrom(cfg, robot, "robot-s")) << robot << " holds the subscribe-only robot's model";
+    }
     CmdResult st = SecCtl(cfg, robot, {"stats"});
     EXPECT_EQ(Counter(st, "models_dropped"), 0u) << robot << ": nothing reached intake: " << st.out;
     std::printf("measured: %s received %llu models, %llu announces, dropped %llu\n", robot.c_str(),

@@ -83,7 +83,9 @@ TEST(SignedModels, OnlyOwnerSignedModelsAreTakenAlsoWhenRelayedAndRevokedRobotsA
   EXPECT_FALSE(Holds(kDomain, "robot-b", "robot-c", 9));
   CmdResult peers = Ctl(kDomain, "robot-b", {"peers"});
   for (const auto& p : peers.json)
-    if (p["robot_id"] == "robot-c") EXPECT_FALSE(p["alive"].get<bool>()) << peers.out;
+    if (p["robot_id"] == "robot-c") {
+      EXPECT_FALSE(p["alive"].get<bool>()) << peers.out;
+    }
   // A list not signed by the CA changes nothing; an older one does not undo the newer one.
   CmdResult older = RunCommand({Bin("rmx-revoke"), "--team-dir", team, "--domain", std::to_string(kDomain),
                                 "--wait-for", "robot-b", "--serial", "3"}, 30);
