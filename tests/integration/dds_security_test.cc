@@ -63,7 +63,7 @@ TEST(DdsSecurity, TeamExchangesOutsiderMatchesNothingSubscribeOnlyCannotPublish)
   CmdResult inject_s = RunCommand({Bin("rmx-inject"), "--domain", std::to_string(kDomain), "--owner", "robot-s",
                                    "--dds-config", cfg_s, "--team-dir", team, "--timeout-ms", "3000"}, 30);
   EXPECT_NE(inject_s.rc, 0) << inject_s.out;
-  // The outsider publishes its own model and a forged one under robot-a's name.
+  // A second outsider publishes a model of its own.
   CmdResult inject_x = RunCommand({Bin("rmx-inject"), "--domain", std::to_string(kDomain), "--owner", "robot-q",
                                    "--timeout-ms", "2000"}, 30);
   ASSERT_TRUE(x->Running()) << x->Log();
@@ -95,7 +95,8 @@ TEST(DdsSecurity, TeamExchangesOutsiderMatchesNothingSubscribeOnlyCannotPublish)
   CmdResult xs = SecCtl("", "robot-x", {"stats"});
   ASSERT_EQ(xs.rc, 0) << xs.err;
   EXPECT_EQ(Counter(xs, "announces_received"), 0u) << xs.out;
-  EXPECT_EQ(Counter(xs, "models_received"), 0u) << xs.out;
+  // (It does get robot-q's model: that one came from another participant without credentials.)
+  for (const char* owner : {"robot-a", "robot-b", "robot-s"}) EXPECT_FALSE(HoldsFrom("", "robot-x", owner)) << owner;
   EXPECT_EQ(Counter(xs, "memberships_received"), 0u) << xs.out;
   CmdResult xp = SecCtl("", "robot-x", {"peers"});
   ASSERT_EQ(xp.rc, 0);
