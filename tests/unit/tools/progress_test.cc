@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <cstdlib>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
@@ -16,7 +17,10 @@ struct Capture {
   size_t size = 0;
   std::FILE* f = open_memstream(&buf, &size);
   double t = 100.0;
-  ~Capture() { std::free(buf); }
+  ~Capture() {
+    if (f) std::fclose(f);  // found by LeakSanitizer: the stream itself was never closed
+    std::free(buf);
+  }
   std::string Text() { std::fflush(f); return std::string(buf, size); }
   Progress::Options Opts(int tty, bool json = false) {
     Progress::Options o;
