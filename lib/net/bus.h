@@ -12,21 +12,22 @@
 namespace rmx::net {
 
 // Called on the bus's receive thread: implementations must return quickly (hand work to their own
-// threads) and must not call back into the Bus's entity-creating functions.
+// threads) and must not call back into the Bus's entity-creating functions. Every sample kind is
+// ignored unless overridden, so a tool overrides only what it reads.
 class BusHandler {
  public:
   virtual ~BusHandler() = default;
-  virtual void OnAnnounce(AnnounceMsg&& m) = 0;
+  virtual void OnAnnounce(AnnounceMsg&&) {}
   // A peer's Announce instance went away: `clean` = it disposed it on shutdown; false = its writer
   // vanished or its liveliness lease expired (crash, network loss).
-  virtual void OnPeerGone(const std::string& robot_id, bool clean) = 0;
-  virtual void OnModel(core::WireModel&& m) = 0;
-  virtual void OnMembership(MembershipMsg&& m) = 0;
-  virtual void OnCertainty(CertaintyMsg&& m) = 0;
-  virtual void OnLabel(LabelMsg&& m) = 0;
-  virtual void OnMapping(MappingMsg&& m) = 0;
-  virtual void OnCommand(CommandMsg&& m) = 0;
-  // Chunked model transfer (sync::ChunkServer / sync::ChunkFetcher); ignored unless overridden.
+  virtual void OnPeerGone(const std::string& /*robot_id*/, bool /*clean*/) {}
+  virtual void OnModel(core::WireModel&&) {}
+  virtual void OnMembership(MembershipMsg&&) {}
+  virtual void OnCertainty(CertaintyMsg&&) {}
+  virtual void OnLabel(LabelMsg&&) {}
+  virtual void OnMapping(MappingMsg&&) {}
+  virtual void OnCommand(CommandMsg&&) {}
+  // Chunked model transfer (sync::ChunkServer / sync::ChunkFetcher).
   virtual void OnManifest(ManifestMsg&&) {}
   virtual void OnChunkRequest(ChunkRequestMsg&&) {}
   virtual void OnChunk(ChunkMsg&&) {}

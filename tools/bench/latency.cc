@@ -29,13 +29,6 @@ class Seen : public net::BusHandler {
     seen_.insert(m.robot_id);
     cv_.notify_all();
   }
-  void OnPeerGone(const std::string&, bool) override {}
-  void OnModel(core::WireModel&&) override {}
-  void OnMembership(net::MembershipMsg&&) override {}
-  void OnCertainty(net::CertaintyMsg&&) override {}
-  void OnLabel(net::LabelMsg&&) override {}
-  void OnMapping(net::MappingMsg&&) override {}
-  void OnCommand(net::CommandMsg&&) override {}
 
  private:
   std::mutex mu_;

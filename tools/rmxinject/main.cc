@@ -37,13 +37,6 @@ class Waiter : public net::BusHandler {
     seen_ = true;
     cv_.notify_all();
   }
-  void OnPeerGone(const std::string&, bool) override {}
-  void OnModel(core::WireModel&&) override {}
-  void OnMembership(net::MembershipMsg&&) override {}
-  void OnCertainty(net::CertaintyMsg&&) override {}
-  void OnLabel(net::LabelMsg&&) override {}
-  void OnMapping(net::MappingMsg&&) override {}
-  void OnCommand(net::CommandMsg&&) override {}
   void OnChunkRequest(net::ChunkRequestMsg&& r) override {
     std::lock_guard<std::mutex> lock(mu_);
     if (server_ && r.owner == owner_) server_->OnRequest(std::move(r));

@@ -29,13 +29,6 @@ class Waiter : public net::BusHandler {
     seen_ = true;
     cv_.notify_all();
   }
-  void OnPeerGone(const std::string&, bool) override {}
-  void OnModel(core::WireModel&&) override {}
-  void OnMembership(net::MembershipMsg&&) override {}
-  void OnCertainty(net::CertaintyMsg&&) override {}
-  void OnLabel(net::LabelMsg&&) override {}
-  void OnMapping(net::MappingMsg&&) override {}
-  void OnCommand(net::CommandMsg&&) override {}
 
  private:
   std::string target_;

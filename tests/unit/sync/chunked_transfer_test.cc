@@ -30,14 +30,6 @@ int TestDomain() {
 // Forwards chunk traffic to whichever server or fetcher is plugged in.
 class Relay : public net::BusHandler {
  public:
-  void OnAnnounce(net::AnnounceMsg&&) override {}
-  void OnPeerGone(const std::string&, bool) override {}
-  void OnModel(core::WireModel&&) override {}
-  void OnMembership(net::MembershipMsg&&) override {}
-  void OnCertainty(net::CertaintyMsg&&) override {}
-  void OnLabel(net::LabelMsg&&) override {}
-  void OnMapping(net::MappingMsg&&) override {}
-  void OnCommand(net::CommandMsg&&) override {}
   void OnManifest(net::ManifestMsg&& m) override {
     std::lock_guard<std::mutex> l(mu);
     if (fetcher) fetcher->OnManifest(std::move(m));
