@@ -222,7 +222,8 @@ Status Bus::WaitForModelReaders(int count, int timeout_ms) {
     RMX_RETURN_IF_ERROR(DdsStatus(dds_get_publication_matched_status(w, &st), "publication matched status"));
     if (int(st.current_count) >= count) return Status::Ok();
     const dds_time_t now = dds_time();
-    if (now >= deadline) return Status::Timeout("no model reader matched within " + std::to_string(timeout_ms) + " ms");
+    if (now >= deadline) return Status::Timeout(std::to_string(st.current_count) + " of " + std::to_string(count) +
+                                             " model readers matched within " + std::to_string(timeout_ms) + " ms");
     dds_waitset_wait_until(ws, nullptr, 0, deadline);
   }
 }

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 #include <signal.h>
 
+#include <algorithm>
 #include <atomic>
 #include <fstream>
 #include <random>
@@ -50,17 +51,35 @@ TEST(Fault, SenderKilledWhilePublishingA16MbModelLeavesNoPartialModel) {
   auto b = StartRmxd(dir, RobotConfig("robot-b", kDomain, dir.File("b.db")));
   ASSERT_GE(WaitUntil([&] { return Ctl(kDomain, "robot-b", {"stats"}).rc == 0; }, 15), 0) << b->Log();
 
-  // Run k publishes version k: the receiver holding version k means that run delivered before the kill.
+  // A calibration run measures how long one write takes here (rmx-inject's "publishing" to "written"
+  // lines): kills then land uniformly inside that window, so some hit the middle of a publish however
+  // fast this machine is (a fixed 0-400 ms window stopped hitting anything once publishing got faster).
+  const auto until_publishing = [](Process& p) {
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+    while (p.Log().find("publishing") == std::string::npos && p.Running() && std::chrono::steady_clock::now() < deadline)
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    return p.Log().find("publishing") != std::string::npos;
+  };
+  int window_ms = 0;
+  {
+    Process cal(InjectArgs(kDomain, "big", 1, kPad), dir.File("inject-calibration.log"));
+    ASSERT_TRUE(until_publishing(cal)) << cal.Log();
+    const auto t0 = std::chrono::steady_clock::now();
+    while (cal.Log().find("written") == std::string::npos && cal.Running())
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    window_ms = std::max(2, int(std::chrono::duration_cast<std::chrono::milliseconds>(std::chrono::steady_clock::now() - t0).count()));
+    ASSERT_EQ(cal.Wait(60), 0) << cal.Log();
+  }
+  // Run k publishes version k+1: the receiver holding that version means the run delivered before the kill.
   std::mt19937 rng(8);
-  std::uniform_int_distribution<int> delay_ms(0, 400);
+  std::uniform_int_distribution<int> delay_ms(0, window_ms);
   int killed_before_delivery = 0, delivered_before_kill = 0, partial = 0, never_published = 0;
   uint64_t expected_bytes = 0;
   for (int run = 0; run < kRuns; run++) {
     const std::string log = dir.File("inject-" + std::to_string(run) + ".log");
-    const uint64_t version = uint64_t(run + 1);
+    const uint64_t version = uint64_t(run + 2);
     Process inj(InjectArgs(kDomain, "big", version, kPad), log);
-    const double started = WaitUntil([&] { return inj.Log().find("publishing") != std::string::npos || !inj.Running(); }, 30);
-    if (started < 0 || inj.Log().find("publishing") == std::string::npos) {
+    if (!until_publishing(inj)) {
       never_published++;
       continue;
     }
@@ -87,7 +106,7 @@ TEST(Fault, SenderKilledWhilePublishingA16MbModelLeavesNoPartialModel) {
   }
   // The sender comes back and publishes to the end: the receiver gets the complete model.
   const auto t0 = std::chrono::steady_clock::now();
-  const uint64_t last = uint64_t(kRuns + 1);
+  const uint64_t last = uint64_t(kRuns + 2);
   CmdResult full = RunCommand(InjectArgs(kDomain, "big", last, kPad), 90);
   ASSERT_EQ(full.rc, 0) << full.err;
   Json held;
@@ -101,10 +120,10 @@ TEST(Fault, SenderKilledWhilePublishingA16MbModelLeavesNoPartialModel) {
   ASSERT_EQ(show.rc, 0) << show.err;
   for (const auto& h : show.json["history"]) EXPECT_EQ(h["bytes"].get<uint64_t>(), expected_bytes);
   const uint64_t dropped = Counter(kDomain, "robot-b", "models_dropped");
-  std::printf("measured: %d runs of a %.1f MB model, sender SIGKILLed 0-400 ms into publishing: killed before "
+  std::printf("measured: %d runs of a %.1f MB model, sender SIGKILLed 0-%d ms into publishing (one write took %d ms): killed before "
               "delivery %d, delivered before the kill %d, not started %d; partial or corrupt models stored %d; "
               "models dropped %llu; complete model held %.2f s after the sender came back\n",
-              kRuns, double(expected_bytes) / 1e6, killed_before_delivery, delivered_before_kill, never_published,
+              kRuns, double(expected_bytes) / 1e6, window_ms, window_ms, killed_before_delivery, delivered_before_kill, never_published,
               partial, (unsigned long long)dropped, complete_s);
   EXPECT_EQ(partial, 0);
   EXPECT_GT(killed_before_delivery, 0) << "no kill landed in the middle of a publish: the test showed nothing";

@@ -24,11 +24,13 @@ bool Holds(int domain, const std::string& robot, const std::string& owner, uint6
   return false;
 }
 
+// Publishes once all three daemons' model readers are matched: models are volatile, so a daemon whose
+// reader matched late would never see the sample (seen in CI: robot-a missed robot-c/color@9).
 CmdResult Inject(int domain, const std::string& team, const std::string& owner, uint64_t version,
                  const std::vector<std::string>& extra) {
   std::vector<std::string> argv = {Bin("rmx-inject"), "--domain", std::to_string(domain), "--owner", owner,
                                    "--model-version", std::to_string(version), "--wait-for", "robot-b",
-                                   "--timeout-ms", "10000"};
+                                   "--readers", "3", "--timeout-ms", "10000"};
   if (!team.empty()) argv.insert(argv.end(), {"--team-dir", team});
   argv.insert(argv.end(), extra.begin(), extra.end());
   return RunCommand(argv, 30);

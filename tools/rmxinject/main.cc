@@ -100,7 +100,7 @@ int main(int argc, char** argv) {
   int domain = 0, timeout_ms = 5000;
   uint64_t version = 1, seed = 1;
   size_t payload_bytes = 0, pad_bytes = 0;
-  int count = 1, changed = 0;
+  int count = 1, changed = 0, readers = 1;
   bool json = false, chunked = false;
   uint64_t budget = 0;
   int linger_ms = 3000;
@@ -110,6 +110,8 @@ int main(int argc, char** argv) {
   app.add_option("--learner", learner, "learner name");
   app.add_option("--model-version", version, "model version");
   app.add_option("--wait-for", wait_for, "publish once this robot has announced itself");
+  app.add_option("--readers", readers, "with --wait-for: also wait until this many model readers (daemons) are matched")
+      ->check(CLI::Range(1, 1000));
   app.add_option("--timeout-ms", timeout_ms, "how long to wait for the robot and the acknowledgement");
   app.add_option("--pad-bytes", pad_bytes, "make the model this much larger (a provenance note), e.g. 16777216");
   app.add_option("--dds-config", dds_config, "Cyclone DDS XML (default: built-in loopback)");
@@ -166,7 +168,7 @@ int main(int argc, char** argv) {
   if (!wait_for.empty() && !waiter.WaitSeen(timeout_ms))
     return std::fprintf(stderr, "rmx-inject: robot %s not seen within %d ms\n", wait_for.c_str(), timeout_ms), 1;
   if (!wait_for.empty()) {
-    if (rmx::Status s = (*bus)->WaitForModelReaders(1, timeout_ms); !s.ok())
+    if (rmx::Status s = (*bus)->WaitForModelReaders(readers, timeout_ms); !s.ok())
       return std::fprintf(stderr, "rmx-inject: %s\n", s.ToString().c_str()), 1;
   }
   const long long start_us = wall_us();
@@ -200,6 +202,10 @@ int main(int argc, char** argv) {
     }
     if (rmx::Status s = (*bus)->PublishModel(wire); !s.ok())
       return std::fprintf(stderr, "rmx-inject: %s\n", s.ToString().c_str()), 1;
+    if (!json) {
+      std::printf("written %s\n", core::ModelId(wire.owner, wire.learner, wire.version).c_str());
+      std::fflush(stdout);
+    }
     bytes += wire.ByteSize();
   }
   const long long written_us = wall_us();
