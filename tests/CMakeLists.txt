@@ -1,6 +1,17 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
+# Per-test time limits are for a normal build; under a sanitizer the numeric tests run 10-30x slower
+# (measured: TraversabilityTransfer.MergedStudentBeatsStudentAloneOnRoom 3.9 s, 87 s under ASan+UBSan).
+if(RMX_ASAN OR RMX_TSAN)
+  set(rmx_timeout_scale 5)
+else()
+  set(rmx_timeout_scale 1)
+endif()
+math(EXPR rmx_unit_timeout "120 * ${rmx_timeout_scale}")
+math(EXPR rmx_tools_timeout "60 * ${rmx_timeout_scale}")
+math(EXPR rmx_integration_timeout "180 * ${rmx_timeout_scale}")
+
 # One unit-test binary per lib module: tests/unit/<module>/*_test.cc
 foreach(module core store learn sim net transfer features daemon sync)
   file(GLOB srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/${module}/*.cc)
@@ -11,7 +22,7 @@ foreach(module core store learn sim net transfer features daemon sync)
     endif()
     target_link_libraries(unit_${module} PRIVATE rmx_core GTest::gtest GTest::gtest_main Threads::Threads)
     target_include_directories(unit_${module} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-    gtest_discover_tests(unit_${module} PROPERTIES LABELS unit TIMEOUT 120 DISCOVERY_TIMEOUT 60)
+    gtest_discover_tests(unit_${module} PROPERTIES LABELS unit TIMEOUT ${rmx_unit_timeout} DISCOVERY_TIMEOUT 60)
   endif()
 endforeach()
 
@@ -28,8 +39,8 @@ if(integration_srcs AND TARGET rmxd AND TARGET rmxctl)
   target_include_directories(integration_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(integration_tests PRIVATE
     RMX_BIN_DIR="${CMAKE_BINARY_DIR}/bin" RMX_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
-  add_dependencies(integration_tests rmxd rmxctl rmx-inject rmx-revoke)
-  gtest_discover_tests(integration_tests PROPERTIES LABELS integration RUN_SERIAL TRUE TIMEOUT 180 DISCOVERY_TIMEOUT 60)
+  add_dependencies(integration_tests rmxd rmxctl rmx-inject rmx-revoke rmx-sim)
+  gtest_discover_tests(integration_tests PROPERTIES LABELS integration RUN_SERIAL TRUE TIMEOUT ${rmx_integration_timeout} DISCOVERY_TIMEOUT 60)
 endif()
 
 # Helpers shared by the tools (tools/common) that need no daemon.
@@ -37,7 +48,7 @@ file(GLOB tools_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/tools/*.
 if(tools_srcs AND TARGET rmx_progress)
   add_executable(unit_tools ${tools_srcs})
   target_link_libraries(unit_tools PRIVATE rmx_progress nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main)
-  gtest_discover_tests(unit_tools PROPERTIES LABELS unit TIMEOUT 60 DISCOVERY_TIMEOUT 60)
+  gtest_discover_tests(unit_tools PROPERTIES LABELS unit TIMEOUT ${rmx_tools_timeout} DISCOVERY_TIMEOUT 60)
 endif()
 
 # Three robots on three network namespaces joined by a bridge (root only; skips otherwise, exit 77).
