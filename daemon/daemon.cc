@@ -57,7 +57,7 @@ Daemon::Daemon(core::Config config, std::unique_ptr<store::Store> store, std::un
   learn::RegisterBuiltinKinds(registry_);
   host_.set_keep_versions(config_.keep_versions);
   learn_ = std::make_unique<Executor>("learn");
-  control_ = std::make_unique<Executor>("control");
+  control_ = std::make_unique<Executor>("control", Executor::Mode::kHeld);  // released by Start()
   transfer_ = std::make_unique<Transfer>(config_, store_.get(), &stats_, [this](core::WireModel&& w) {
     control_->Post([this, w = std::move(w)] { transfer_->Verify(w, [&] { IntakeModel(w); }); });
   });
@@ -77,15 +77,8 @@ Status Daemon::Start() {
     peers_.Restore(info);
   }
   host_.RestoreAll();
-  net::BusOptions bo{config_.robot_id, config_.domain, config_.dds_config, config_.liveliness_lease_ms};
-  bo.extra_xml = security_->DdsSecurityXml();
-  bo.model_writer_optional = config_.security.dds;  // the permissions may forbid publishing models
-  RMX_ASSIGN_OR_RETURN(bus_, net::Bus::Open(bo, this));
-  if (!bus_->can_publish_models())
-    spdlog::warn("this robot may not publish models (DDS permissions): {}", bus_->model_writer_error());
-  transfer_->Attach(bus_.get());
-  spdlog::info("robot {} on DDS domain {} (config: {}), store {}", config_.robot_id, config_.domain,
-               bus_->config_source(), config_.store);
+  // Everything a control task reads is wired before the bus can deliver; the control executor is
+  // held until the end of Start() anyway, so a task queued by an early sample waits for all of it.
   RefreshLearnerViews();
   negotiator_ = std::make_unique<Negotiator>(
       &config_, store_.get(), &stats_, control_.get(), &registry_,
@@ -96,6 +89,15 @@ Status Daemon::Start() {
         // A new agreement may make a peer's stored model mergeable.
         learn_->Post([this, peer = m.peer, kind = m.kind] { OfferLatest(peer, kind); });
       });
+  net::BusOptions bo{config_.robot_id, config_.domain, config_.dds_config, config_.liveliness_lease_ms};
+  bo.extra_xml = security_->DdsSecurityXml();
+  bo.model_writer_optional = config_.security.dds;  // the permissions may forbid publishing models
+  RMX_ASSIGN_OR_RETURN(bus_, net::Bus::Open(bo, this));
+  if (!bus_->can_publish_models())
+    spdlog::warn("this robot may not publish models (DDS permissions): {}", bus_->model_writer_error());
+  transfer_->Attach(bus_.get());
+  spdlog::info("robot {} on DDS domain {} (config: {}), store {}", config_.robot_id, config_.domain,
+               bus_->config_source(), config_.store);
   Announce();
   if (auto held = security_->Held()) (void)bus_->PublishRevocation(*held);
   learn_->Post([this] {
@@ -109,6 +111,7 @@ Status Daemon::Start() {
     }
     RunSources();
   });
+  control_->Release();
   return Status::Ok();
 }
 

@@ -4,7 +4,8 @@
 
 namespace rmx::daemon {
 
-Executor::Executor(std::string name) : name_(std::move(name)), thread_([this] { Run(); }) {}
+Executor::Executor(std::string name, Mode mode)
+    : name_(std::move(name)), held_(mode == Mode::kHeld), thread_([this] { Run(); }) {}
 
 Executor::~Executor() { Stop(); }
 
@@ -18,10 +19,19 @@ bool Executor::Post(std::function<void()> task) {
   return true;
 }
 
+void Executor::Release() {
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    held_ = false;
+  }
+  cv_.notify_all();
+}
+
 void Executor::Stop() {
   {
     std::lock_guard<std::mutex> lock(mu_);
     stopping_ = true;
+    if (held_) queue_.clear();  // never released: its tasks were meant for a daemon that did not start
   }
   cv_.notify_all();
   if (thread_.joinable() && thread_.get_id() != std::this_thread::get_id()) thread_.join();
@@ -37,7 +47,7 @@ void Executor::Run() {
     std::function<void()> task;
     {
       std::unique_lock<std::mutex> lock(mu_);
-      cv_.wait(lock, [this] { return stopping_ || !queue_.empty(); });
+      cv_.wait(lock, [this] { return stopping_ || (!held_ && !queue_.empty()); });
       if (queue_.empty()) return;  // stopping and drained
       task = std::move(queue_.front());
       queue_.pop_front();

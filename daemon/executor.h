@@ -1,5 +1,7 @@
 // A serial executor: one thread running posted tasks in order. Used so that learners are touched by
 // one thread only (the learn executor) and bus callbacks return at once (the control executor).
+// An executor made held queues tasks without running them until Release(): the daemon's control
+// executor is held while Start() wires the bus, so no bus callback's task runs on a half-wired daemon.
 #pragma once
 
 #include <condition_variable>
@@ -13,15 +15,18 @@ namespace rmx::daemon {
 
 class Executor {
  public:
-  explicit Executor(std::string name);
+  enum class Mode { kRunning, kHeld };
+  explicit Executor(std::string name, Mode mode = Mode::kRunning);
   ~Executor();  // runs what is queued, then joins
   Executor(const Executor&) = delete;
   Executor& operator=(const Executor&) = delete;
 
   // Queues a task; returns false (and drops it) once Stop() was called.
   bool Post(std::function<void()> task);
-  // Finishes queued tasks, then stops the thread. Idempotent.
+  // Finishes queued tasks, then stops the thread; a still-held executor drops them instead. Idempotent.
   void Stop();
+  // Lets a held executor run its queue, in the order posted. Idempotent.
+  void Release();
   size_t Pending() const;
 
  private:
@@ -31,6 +36,7 @@ class Executor {
   std::condition_variable cv_;
   std::deque<std::function<void()>> queue_;
   bool stopping_ = false;
+  bool held_ = false;
   std::thread thread_;
 };
 
