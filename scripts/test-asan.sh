@@ -5,9 +5,10 @@
 # report.
 # Usage: scripts/test-asan.sh [--ci] [ctest arguments, e.g. -L unit or -E PacketLoss]
 #   without --ci: builds everything and runs the whole suite;
-#   --ci: what .ci/run runs (docs/robustness.md says why): builds only the unit tests, the fuzz-corpus
-#         replays, rmxd, rmxctl, rmx-inject and the integration tests, then runs the unit tests, the
-#         corpus replays (labels unit, fuzz) and the fault integration tests (Fault.*).
+#   --ci: what .ci/run runs: builds only the unit tests, the fuzz-corpus replays, rmxd and the tools the
+#         integration tests start, then runs the unit tests and the corpus replays (labels unit, fuzz),
+#         then every integration test (label integration). Left out, as in docs/robustness.md: the
+#         benchmark smoke run, the package/docker checks and the network-namespace test.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 ci=0
@@ -25,7 +26,7 @@ if [ $ci = 0 ]; then
 fi
 # Every unit_<module> and fuzz-replay-<target> the build defines (Makefile and Ninja `help` both list them).
 targets=$(cmake --build "$dir" --target help | grep -oE '\b(unit_[a-z_]+|fuzz-replay-[a-z-]+)\b' | sort -u)
-cmake --build "$dir" -j"$(nproc)" --target $targets rmxd rmxctl rmx-inject rmx-sim rmx-revoke integration_tests
+cmake --build "$dir" -j"$(nproc)" --target $targets integration_tests
 cd "$dir"
-ctest --output-on-failure -j"$(nproc)" --timeout 600 -L 'unit|fuzz' "$@"
-ctest --output-on-failure --timeout 600 -R '^Fault\.' "$@"
+ctest --output-on-failure -j"$(nproc)" --timeout 900 -L 'unit|fuzz' "$@"
+ctest --output-on-failure --timeout 900 -L integration "$@"

@@ -38,8 +38,8 @@ if(integration_srcs AND TARGET rmxd AND TARGET rmxctl)
   target_link_libraries(integration_tests PRIVATE rmx_core GTest::gtest GTest::gtest_main Threads::Threads)
   target_include_directories(integration_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(integration_tests PRIVATE
-    RMX_BIN_DIR="${CMAKE_BINARY_DIR}/bin" RMX_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
-  add_dependencies(integration_tests rmxd rmxctl rmx-inject rmx-revoke rmx-sim)
+    RMX_BIN_DIR="${CMAKE_BINARY_DIR}/bin" RMX_SOURCE_DIR="${CMAKE_SOURCE_DIR}" RMX_TIME_SCALE=${rmx_timeout_scale})
+  add_dependencies(integration_tests rmxd rmxctl rmx-inject rmx-revoke rmx-sim rmx-images)
   gtest_discover_tests(integration_tests PROPERTIES LABELS integration RUN_SERIAL TRUE TIMEOUT ${rmx_integration_timeout} DISCOVERY_TIMEOUT 60)
 endif()
 

@@ -49,8 +49,9 @@ TEST(Exchange, SigkilledPeerIsShownNotAliveWithinItsLease) {
   const double t = WaitUntil([&] { return PeerAlive(kDomain, "robot-b", "robot-a", false); }, 15);
   std::printf("measured: SIGKILLed peer shown not alive after %.2f s (lease 1.0 s, poll step 0.1 s + rmxctl)\n", t);
   ASSERT_GE(t, 0) << b->Log();
-  // The lease is 1 s; polling adds up to one rmxctl round trip and one 100 ms step.
-  EXPECT_LT(t, 1.6);
+  // The lease is 1 s; polling adds up to one rmxctl round trip and one 100 ms step (both slower
+  // under a sanitizer).
+  EXPECT_LT(t, 1.0 + 0.6 * TimeScale());
   CmdResult peers = Ctl(kDomain, "robot-b", {"peers"});
   EXPECT_EQ(peers.json[0]["gone"], "lost");
 }

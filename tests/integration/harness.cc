@@ -92,8 +92,16 @@ bool Process::Running() {
   return true;
 }
 
+double TimeScale() {
+#ifdef RMX_TIME_SCALE
+  return RMX_TIME_SCALE;
+#else
+  return 1;
+#endif
+}
+
 int Process::Wait(double timeout_s) {
-  const auto deadline = Clock::now() + std::chrono::duration<double>(timeout_s);
+  const auto deadline = Clock::now() + std::chrono::duration<double>(timeout_s * TimeScale());
   while (Running()) {
     if (Clock::now() >= deadline) return -1;
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
@@ -109,7 +117,7 @@ CmdResult RunCommand(const std::vector<std::string>& argv, double timeout_s) {
   CmdResult r;
   {
     pid_t pid = Spawn(argv, out_fd, err_fd);
-    const auto deadline = Clock::now() + std::chrono::duration<double>(timeout_s);
+    const auto deadline = Clock::now() + std::chrono::duration<double>(timeout_s * TimeScale());
     int st = 0;
     for (;;) {
       pid_t w = waitpid(pid, &st, WNOHANG);
@@ -165,7 +173,8 @@ std::unique_ptr<Process> StartRmxd(const TempDir& dir, const Json& config, const
 }
 
 CmdResult Ctl(int domain, const std::string& robot, const std::vector<std::string>& args) {
-  std::vector<std::string> argv = {Bin("rmxctl"), "--domain", std::to_string(domain), "--timeout", "5", "--json"};
+  std::vector<std::string> argv = {Bin("rmxctl"), "--domain", std::to_string(domain), "--timeout",
+                                   std::to_string(5 * TimeScale()), "--json"};
   if (!robot.empty()) argv.insert(argv.end(), {"--robot", robot});
   argv.insert(argv.end(), args.begin(), args.end());
   return RunCommand(argv, 15);
@@ -173,7 +182,7 @@ CmdResult Ctl(int domain, const std::string& robot, const std::vector<std::strin
 
 double WaitUntil(const std::function<bool()>& pred, double timeout_s) {
   const auto t0 = Clock::now();
-  const auto deadline = t0 + std::chrono::duration<double>(timeout_s);
+  const auto deadline = t0 + std::chrono::duration<double>(timeout_s * TimeScale());
   for (;;) {
     if (pred()) return std::chrono::duration<double>(Clock::now() - t0).count();
     if (Clock::now() >= deadline) return -1;

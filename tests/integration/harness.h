@@ -51,6 +51,11 @@ struct CmdResult {
   Json json;  // parsed stdout when it is JSON, else null
 };
 
+// Every deadline below (Process::Wait, RunCommand, Ctl, WaitUntil) is multiplied by this: 1 in a
+// normal build, 5 under a sanitizer (RMX_TIME_SCALE from tests/CMakeLists.txt), where rmxd runs
+// several times slower; the sanitizer suite checks memory and threads, not speed.
+double TimeScale();
+
 // Runs a command with a deadline; kills it at the deadline (rc = -1).
 CmdResult RunCommand(const std::vector<std::string>& argv, double timeout_s);
 
@@ -63,7 +68,7 @@ Json RobotConfig(const std::string& robot_id, int domain, const std::string& sto
 // Starts rmxd with `config` written to dir/<robot_id>.json.
 std::unique_ptr<Process> StartRmxd(const TempDir& dir, const Json& config, const std::vector<std::string>& extra = {});
 
-// rmxctl --domain D --robot R --json ARGS... (timeout 5 s inside, 15 s outside)
+// rmxctl --domain D --robot R --json ARGS... (timeout 5 s inside, 15 s outside, times TimeScale())
 CmdResult Ctl(int domain, const std::string& robot, const std::vector<std::string>& args);
 
 // Calls `pred` every 100 ms until it is true or `timeout_s` passed; returns the seconds it took, or
