@@ -5,8 +5,6 @@ if(rmxctl_srcs)
   target_link_libraries(rmxctl PRIVATE rmx_net rmx_features rmx_core rmx_progress CLI11::CLI11)
 endif()
 
-# Test utility: publishes valid or deliberately broken models (used by the integration tests).
-
 # Labelled CSV from the simulated world, for rmxctl ingest / eval and the demo.
 add_executable(rmx-sim rmxsim/main.cc)
 target_link_libraries(rmx-sim PRIVATE rmx_sim rmx_core CLI11::CLI11)
@@ -26,13 +24,18 @@ add_library(rmx_team STATIC common/team.cc common/synthetic_model.cc)
 target_include_directories(rmx_team PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(rmx_team PUBLIC rmx_net rmx_core rmx_progress)
 
-# Test utility: publishes valid or deliberately broken models of any size (integration tests, rmx-bench).
+# Shared by rmx-inject and rmx-revoke: publish once a given robot has announced itself.
+add_library(rmx_announce_waiter STATIC common/announce_waiter.cc)
+target_include_directories(rmx_announce_waiter PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(rmx_announce_waiter PUBLIC rmx_net)
+
 # The team CA's revocation lists, signed and published (docs/security.md).
 add_executable(rmx-revoke rmxrevoke/main.cc)
-target_link_libraries(rmx-revoke PRIVATE rmx_net rmx_core CLI11::CLI11)
+target_link_libraries(rmx-revoke PRIVATE rmx_announce_waiter rmx_net rmx_core CLI11::CLI11)
 
+# Test utility: publishes valid or deliberately broken models of any size (integration tests, rmx-bench).
 add_executable(rmx-inject rmxinject/main.cc)
-target_link_libraries(rmx-inject PRIVATE rmx_team rmx_sync rmx_net rmx_learn rmx_core CLI11::CLI11)
+target_link_libraries(rmx-inject PRIVATE rmx_announce_waiter rmx_team rmx_sync rmx_net rmx_learn rmx_core CLI11::CLI11)
 
 # Benchmarks: real rmxd processes on loopback next to ddsperf, and the learner kernels (rmx-bench --help).
 file(GLOB bench_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench/*.cc)

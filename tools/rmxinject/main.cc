@@ -2,13 +2,12 @@
 // valid or deliberately broken, so tests can show what a daemon does with bad input. Never needed
 // in production. Exit codes: 0 published (and acknowledged), 1 failure, 2 usage error.
 #include <CLI/CLI.hpp>
-#include <condition_variable>
+#include <chrono>
 #include <cstdio>
 #include <mutex>
 #include <thread>
 
-#include <chrono>
-
+#include "common/announce_waiter.h"
 #include "common/synthetic_model.h"
 #include "core/allocator.h"
 #include "core/cbor.h"
@@ -23,20 +22,10 @@ namespace {
 
 using namespace rmx;
 
-// Waits for the target robot's Announce; ignores everything else.
-class Waiter : public net::BusHandler {
+// Waits for the target robot's Announce and serves chunk requests for `owner`'s models (--chunked).
+class Handler : public tools::AnnounceWaiter {
  public:
-  explicit Waiter(std::string target) : target_(std::move(target)) {}
-  bool WaitSeen(int timeout_ms) {
-    std::unique_lock<std::mutex> lock(mu_);
-    return cv_.wait_for(lock, std::chrono::milliseconds(timeout_ms), [&] { return seen_; });
-  }
-  void OnAnnounce(net::AnnounceMsg&& m) override {
-    if (!target_.empty() && m.robot_id != target_) return;
-    std::lock_guard<std::mutex> lock(mu_);
-    seen_ = true;
-    cv_.notify_all();
-  }
+  using AnnounceWaiter::AnnounceWaiter;
   void OnChunkRequest(net::ChunkRequestMsg&& r) override {
     std::lock_guard<std::mutex> lock(mu_);
     if (server_ && r.owner == owner_) server_->OnRequest(std::move(r));
@@ -48,10 +37,7 @@ class Waiter : public net::BusHandler {
   }
 
  private:
-  std::string target_;
   std::mutex mu_;
-  std::condition_variable cv_;
-  bool seen_ = false;
   sync::ChunkServer* server_ = nullptr;
   std::string owner_;
 };
@@ -162,7 +148,7 @@ int main(int argc, char** argv) {
                std::chrono::system_clock::now().time_since_epoch()).count();
   };
 
-  Waiter waiter(wait_for);
+  Handler waiter(wait_for);
   auto bus = net::Bus::Open({via.empty() ? owner : via, domain, dds_config, 2000}, &waiter);
   if (!bus.ok()) return std::fprintf(stderr, "rmx-inject: %s\n", bus.status().ToString().c_str()), 1;
   if (!wait_for.empty() && !waiter.WaitSeen(timeout_ms))

@@ -4,40 +4,14 @@
 // Exit codes: 0 published (and acknowledged by the readers that matched), 1 failure, 2 usage error.
 #include <CLI/CLI.hpp>
 #include <chrono>
-#include <condition_variable>
 #include <cstdio>
-#include <mutex>
 #include <thread>
 
+#include "common/announce_waiter.h"
 #include "core/signature.h"
 #include "net/bus.h"
 
-namespace {
-
 using namespace rmx;
-
-class Waiter : public net::BusHandler {
- public:
-  explicit Waiter(std::string target) : target_(std::move(target)) {}
-  bool WaitSeen(int timeout_ms) {
-    std::unique_lock<std::mutex> lock(mu_);
-    return cv_.wait_for(lock, std::chrono::milliseconds(timeout_ms), [&] { return seen_; });
-  }
-  void OnAnnounce(net::AnnounceMsg&& m) override {
-    if (!target_.empty() && m.robot_id != target_) return;
-    std::lock_guard<std::mutex> lock(mu_);
-    seen_ = true;
-    cv_.notify_all();
-  }
-
- private:
-  std::string target_;
-  std::mutex mu_;
-  std::condition_variable cv_;
-  bool seen_ = false;
-};
-
-}  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"rmx-revoke: publish a revocation list signed by the team CA"};
@@ -68,7 +42,7 @@ int main(int argc, char** argv) {
   list.revoked.insert(revoked.begin(), revoked.end());
   auto sig = core::SignRevocationList(**ca, list);
   if (!sig.ok()) return std::fprintf(stderr, "rmx-revoke: %s\n", sig.status().ToString().c_str()), 1;
-  Waiter waiter(wait_for);
+  tools::AnnounceWaiter waiter(wait_for);
   auto bus = net::Bus::Open({"rmx-revoke", domain, dds_config, 2000}, &waiter);
   if (!bus.ok()) return std::fprintf(stderr, "rmx-revoke: %s\n", bus.status().ToString().c_str()), 1;
   if (!wait_for.empty() && !waiter.WaitSeen(timeout_ms))
