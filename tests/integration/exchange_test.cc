@@ -36,7 +36,7 @@ TEST(Exchange, TwoDaemonsListEachOtherWithinFiveSeconds) {
   }, 10);
   std::printf("measured: both daemons list each other %.2f s after start\n", t);
   ASSERT_GE(t, 0) << a->Log() << b->Log();
-  EXPECT_LT(t, 5.0);
+  EXPECT_LT(t, 5.0 * TimeScale());  // slower under a sanitizer
 }
 
 TEST(Exchange, SigkilledPeerIsShownNotAliveWithinItsLease) {
