@@ -54,19 +54,17 @@ TEST(Fault, SenderKilledWhilePublishingA16MbModelLeavesNoPartialModel) {
   // A calibration run measures how long one write takes here (rmx-inject's "publishing" to "written"
   // lines): kills then land uniformly inside that window, so some hit the middle of a publish however
   // fast this machine is (a fixed 0-400 ms window stopped hitting anything once publishing got faster).
-  const auto until_publishing = [](Process& p) {
-    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
-    while (p.Log().find("publishing") == std::string::npos && p.Running() && std::chrono::steady_clock::now() < deadline)
-      std::this_thread::sleep_for(std::chrono::milliseconds(1));
-    return p.Log().find("publishing") != std::string::npos;
+  // Polled every millisecond: a whole write can take less than WaitUntil's usual 100 ms step.
+  const auto until_line = [](Process& p, const char* line, double timeout_s) {
+    WaitUntil([&] { return p.Log().find(line) != std::string::npos || !p.Running(); }, timeout_s, 1);
+    return p.Log().find(line) != std::string::npos;
   };
   int window_ms = 0;
   {
     Process cal(InjectArgs(kDomain, "big", 1, kPad), dir.File("inject-calibration.log"));
-    ASSERT_TRUE(until_publishing(cal)) << cal.Log();
+    ASSERT_TRUE(until_line(cal, "publishing", 30)) << cal.Log();
     const auto t0 = std::chrono::steady_clock::now();
-    while (cal.Log().find("written") == std::string::npos && cal.Running())
-      std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    ASSERT_TRUE(until_line(cal, "written", 60)) << cal.Log();
     window_ms = std::max(2, int(std::chrono::duration_cast<std::chrono::milliseconds>(std::chrono::steady_clock::now() - t0).count()));
     ASSERT_EQ(cal.Wait(60), 0) << cal.Log();
   }
@@ -79,7 +77,7 @@ TEST(Fault, SenderKilledWhilePublishingA16MbModelLeavesNoPartialModel) {
     const std::string log = dir.File("inject-" + std::to_string(run) + ".log");
     const uint64_t version = uint64_t(run + 2);
     Process inj(InjectArgs(kDomain, "big", version, kPad), log);
-    if (!until_publishing(inj)) {
+    if (!until_line(inj, "publishing", 30)) {
       never_published++;
       continue;
     }
@@ -120,10 +118,10 @@ TEST(Fault, SenderKilledWhilePublishingA16MbModelLeavesNoPartialModel) {
   ASSERT_EQ(show.rc, 0) << show.err;
   for (const auto& h : show.json["history"]) EXPECT_EQ(h["bytes"].get<uint64_t>(), expected_bytes);
   const uint64_t dropped = Counter(kDomain, "robot-b", "models_dropped");
-  std::printf("measured: %d runs of a %.1f MB model, sender SIGKILLed 0-%d ms into publishing (one write took %d ms): killed before "
+  std::printf("measured: %d runs of a %.1f MB model, sender SIGKILLed 0-%d ms (one measured write) into publishing: killed before "
               "delivery %d, delivered before the kill %d, not started %d; partial or corrupt models stored %d; "
               "models dropped %llu; complete model held %.2f s after the sender came back\n",
-              kRuns, double(expected_bytes) / 1e6, window_ms, window_ms, killed_before_delivery, delivered_before_kill, never_published,
+              kRuns, double(expected_bytes) / 1e6, window_ms, killed_before_delivery, delivered_before_kill, never_published,
               partial, (unsigned long long)dropped, complete_s);
   EXPECT_EQ(partial, 0);
   EXPECT_GT(killed_before_delivery, 0) << "no kill landed in the middle of a publish: the test showed nothing";

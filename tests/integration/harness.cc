@@ -180,13 +180,13 @@ CmdResult Ctl(int domain, const std::string& robot, const std::vector<std::strin
   return RunCommand(argv, 15);
 }
 
-double WaitUntil(const std::function<bool()>& pred, double timeout_s) {
+double WaitUntil(const std::function<bool()>& pred, double timeout_s, int poll_ms) {
   const auto t0 = Clock::now();
   const auto deadline = t0 + std::chrono::duration<double>(timeout_s * TimeScale());
   for (;;) {
     if (pred()) return std::chrono::duration<double>(Clock::now() - t0).count();
     if (Clock::now() >= deadline) return -1;
-    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    std::this_thread::sleep_for(std::chrono::milliseconds(poll_ms));
   }
 }
 

@@ -71,8 +71,8 @@ std::unique_ptr<Process> StartRmxd(const TempDir& dir, const Json& config, const
 // rmxctl --domain D --robot R --json ARGS... (timeout 5 s inside, 15 s outside, times TimeScale())
 CmdResult Ctl(int domain, const std::string& robot, const std::vector<std::string>& args);
 
-// Calls `pred` every 100 ms until it is true or `timeout_s` passed; returns the seconds it took, or
-// -1 when it never became true.
-double WaitUntil(const std::function<bool()>& pred, double timeout_s);
+// Calls `pred` every `poll_ms` (default 100 ms) until it is true or `timeout_s` passed; returns the
+// seconds it took, or -1 when it never became true.
+double WaitUntil(const std::function<bool()>& pred, double timeout_s, int poll_ms = 100);
 
 }  // namespace rmx::test
