@@ -78,6 +78,12 @@ int64_t NowMs() {
   return duration_cast<milliseconds>(system_clock::now().time_since_epoch()).count();
 }
 
+// Binds a blob without the copy SQLITE_TRANSIENT makes (a whole model payload): only for bytes that
+// outlive the statement's Step(), i.e. never a temporary bound in one statement and run in another.
+struct BlobRef {
+  const core::Bytes& bytes;
+};
+
 // A prepared statement, finalized on scope exit. Bind() takes parameters in order (?1, ?2, ...).
 // uint64_t values are stored as SQLite's signed 64-bit INTEGER; versions never come near 2^63.
 class Stmt {
@@ -156,6 +162,11 @@ class Stmt {
     // A null pointer would bind SQL NULL, so an empty blob is bound explicitly.
     if (stmt_) Check(v.empty() ? sqlite3_bind_zeroblob(stmt_, i, 0)
                                : sqlite3_bind_blob64(stmt_, i, v.data(), v.size(), SQLITE_TRANSIENT));
+  }
+  // A blob SQLite reads in place (no copy): the bytes must outlive the statement's Step().
+  void BindOne(int i, const BlobRef& v) {
+    if (stmt_) Check(v.bytes.empty() ? sqlite3_bind_zeroblob(stmt_, i, 0)
+                                     : sqlite3_bind_blob64(stmt_, i, v.bytes.data(), v.bytes.size(), SQLITE_STATIC));
   }
   void BindOne(int i, int64_t v) {
     if (stmt_) Check(sqlite3_bind_int64(stmt_, i, v));
@@ -431,10 +442,39 @@ Status Store::PutModel(const core::WireModel& wire, bool own, const std::string&
     Stmt insert(db_, "INSERT INTO models(owner, learner, kind, version, schema, checksum, meta, payload, own, "
                      "status, stored_at_ms) VALUES(?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11)");
     return insert
-        .Bind(wire.owner, wire.learner, wire.kind, wire.version, wire.schema, wire.checksum, wire.meta, wire.payload,
-              own, status, NowMs())
+        .Bind(wire.owner, wire.learner, wire.kind, wire.version, wire.schema, wire.checksum, BlobRef{wire.meta},
+              BlobRef{wire.payload}, own, status, NowMs())
         .Run();
   }, own ? Durability::kDurable : Durability::kCrashSafe).Annotate("put model");
+}
+
+Status Store::PutReceivedModels(const std::vector<const core::WireModel*>& wires, std::vector<Status>* results) {
+  results->assign(wires.size(), Status::Ok());
+  if (wires.empty()) return Status::Ok();
+  std::lock_guard<std::mutex> lock(mu_);
+  Status s = InTransaction(db_, [&]() -> Status {
+    // Prepared once for the batch; what one model finds in the table includes the ones before it.
+    Stmt existing(db_, "SELECT checksum FROM models WHERE owner = ?1 AND learner = ?2 AND version = ?3");
+    Stmt insert(db_, "INSERT INTO models(owner, learner, kind, version, schema, checksum, meta, payload, own, "
+                     "status, stored_at_ms) VALUES(?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, 0, 'received', ?9)");
+    for (size_t i = 0; i < wires.size(); i++) {
+      const core::WireModel& w = *wires[i];
+      RMX_ASSIGN_OR_RETURN(bool found, existing.Reset().Bind(w.owner, w.learner, w.version).Step());
+      if (found) {
+        if (existing.Text(0) != w.checksum)
+          (*results)[i] = Status::AlreadyExists(core::ModelId(w.owner, w.learner, w.version) +
+                                                " is already stored with another checksum");
+        continue;
+      }
+      RMX_RETURN_IF_ERROR(insert.Reset()
+                              .Bind(w.owner, w.learner, w.kind, w.version, w.schema, w.checksum, BlobRef{w.meta},
+                                    BlobRef{w.payload}, NowMs())
+                              .Run());
+    }
+    return Status::Ok();
+  }, Durability::kCrashSafe).Annotate("put " + std::to_string(wires.size()) + " received models");
+  if (!s.ok()) results->assign(wires.size(), s);
+  return s;
 }
 
 Status Store::SetModelStatus(const std::string& owner, const std::string& learner, uint64_t version,

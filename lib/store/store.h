@@ -75,6 +75,14 @@ class Store {
   // checksum; storing the identical envelope again is a no-op that returns Ok. kCorrupt when
   // wire.checksum does not match its fields (nothing is stored).
   Status PutModel(const core::WireModel& wire, bool own, const std::string& status);
+  // Writes received models (own = false, status "received") in ONE transaction, in order: one commit
+  // for the batch instead of one per model (same durability as PutModel for a received model). The
+  // caller has verified every checksum (core::Open did), so unlike PutModel they are not hashed again.
+  // `results` gets one Status per model, as PutModel would return it (Ok, also for an envelope already
+  // stored identically; kAlreadyExists for the same version with another checksum); such a model
+  // does not stop the others. Returns not Ok when the transaction itself failed: then nothing of the
+  // batch is stored and every result is that Status.
+  Status PutReceivedModels(const std::vector<const core::WireModel*>& wires, std::vector<Status>* results);
   // Updates the status text of a stored version (e.g. "adopted", "refused: worse by 0.12");
   // kNotFound when that version is not stored.
   Status SetModelStatus(const std::string& owner, const std::string& learner, uint64_t version,

@@ -185,6 +185,94 @@ TEST_F(StoreTest, PutModelRefusesAnEnvelopeThatFailsItsChecksum) {
   EXPECT_EQ(store->MaxVersion("robot-a", "color"), 0u);
 }
 
+std::vector<const core::WireModel*> Ptrs(const std::vector<core::WireModel>& wires) {
+  std::vector<const core::WireModel*> out;
+  for (const auto& w : wires) out.push_back(&w);
+  return out;
+}
+
+TEST_F(StoreTest, PutReceivedModelsStoresABatchInOrderAsReceivedAcrossReopen) {
+  std::vector<core::WireModel> batch = {MakeWire("robot-b", "color", 1, {}),
+                                        MakeWire("robot-b", "color", 2, Pattern(3 << 20, 5)),
+                                        MakeWire("robot-c", "shape", 7, Pattern(70000, 6))};
+  {
+    auto store = OpenOrDie(Path());
+    ASSERT_TRUE(store);
+    std::vector<Status> results;
+    ASSERT_TRUE(store->PutReceivedModels(Ptrs(batch), &results).ok());
+    ASSERT_EQ(results.size(), batch.size());
+    for (const auto& r : results) EXPECT_TRUE(r.ok()) << r.ToString();
+  }
+  auto store = OpenOrDie(Path());
+  ASSERT_TRUE(store);
+  for (const auto& w : batch) {
+    auto got = store->GetModel(w.owner, w.learner, w.version);
+    ASSERT_TRUE(got.ok()) << got.status().ToString();
+    ExpectSameWire(got->wire, w);
+    EXPECT_FALSE(got->own);
+    EXPECT_EQ(got->status, "received");
+    EXPECT_GT(got->stored_at_ms, 0);
+  }
+  EXPECT_EQ(Ids(store->ModelHistory("robot-b", "color")), "robot-b/color@1 robot-b/color@2");
+  std::vector<Status> results;
+  EXPECT_TRUE(store->PutReceivedModels({}, &results).ok());
+  EXPECT_TRUE(results.empty());
+}
+
+TEST_F(StoreTest, PutReceivedModelsReportsEachModelAndAConflictStopsNoOther) {
+  auto store = OpenOrDie(Path());
+  ASSERT_TRUE(store);
+  const auto held = MakeWire("robot-b", "color", 1);
+  ASSERT_TRUE(store->PutModel(held, false, "received").ok());
+  ASSERT_TRUE(store->SetModelStatus("robot-b", "color", 1, "adopted").ok());
+  std::vector<core::WireModel> batch = {
+      held,                                         // identical: Ok, a no-op
+      MakeWire("robot-b", "color", 1, {9, 9}),      // same version, other bytes: refused
+      MakeWire("robot-b", "color", 2),              // new: stored
+      MakeWire("robot-b", "color", 3, {4}),         // new: stored
+      MakeWire("robot-b", "color", 3, {5}),         // conflicts with the one before it in the batch
+  };
+  std::vector<Status> results;
+  ASSERT_TRUE(store->PutReceivedModels(Ptrs(batch), &results).ok());
+  ASSERT_EQ(results.size(), 5u);
+  EXPECT_TRUE(results[0].ok());
+  EXPECT_EQ(results[1].code(), Code::kAlreadyExists) << results[1].ToString();
+  EXPECT_TRUE(results[2].ok());
+  EXPECT_TRUE(results[3].ok());
+  EXPECT_EQ(results[4].code(), Code::kAlreadyExists) << results[4].ToString();
+  auto got = store->GetModel("robot-b", "color", 1);
+  ASSERT_TRUE(got.ok());
+  ExpectSameWire(got->wire, held);
+  EXPECT_EQ(got->status, "adopted");  // the no-op changed nothing
+  got = store->GetModel("robot-b", "color", 3);
+  ASSERT_TRUE(got.ok());
+  ExpectSameWire(got->wire, batch[3]);
+  EXPECT_EQ(store->MaxVersion("robot-b", "color"), 3u);
+}
+
+TEST_F(StoreTest, PutReceivedModelsThatFailsAsATransactionStoresNothingOfTheBatch) {
+  {
+    auto store = OpenOrDie(Path());
+    ASSERT_TRUE(store);
+  }
+  // A trigger makes the third insert fail the way a full disk would: inside the transaction.
+  ASSERT_EQ(RawSql(Path(), "CREATE TRIGGER boom BEFORE INSERT ON models WHEN NEW.learner = 'boom' "
+                           "BEGIN SELECT RAISE(ABORT, 'boom'); END"), "");
+  auto store = OpenOrDie(Path());
+  ASSERT_TRUE(store);
+  std::vector<core::WireModel> batch = {MakeWire("robot-b", "color", 1), MakeWire("robot-b", "shape", 1),
+                                        MakeWire("robot-b", "boom", 1), MakeWire("robot-b", "size", 1)};
+  std::vector<Status> results;
+  const Status s = store->PutReceivedModels(Ptrs(batch), &results);
+  ASSERT_FALSE(s.ok());
+  ASSERT_EQ(results.size(), 4u);
+  for (const auto& r : results) EXPECT_EQ(r.code(), s.code()) << r.ToString();
+  EXPECT_TRUE(store->LatestModelSummaries("robot-b").empty());
+  // The store is still usable afterwards.
+  ASSERT_TRUE(store->PutReceivedModels(Ptrs({batch[0]}), &results).ok());
+  EXPECT_EQ(store->MaxVersion("robot-b", "color"), 1u);
+}
+
 TEST_F(StoreTest, VersionsLatestAndHistory) {
   auto store = OpenOrDie(Path());
   ASSERT_TRUE(store);
@@ -646,6 +734,84 @@ struct Fd {
     fd = -1;
   }
 };
+
+// Received models written in batches of kBatch by PutReceivedModels: the child reports a batch's last
+// version once its one commit returned. Versions are 1, 2, ... in order, kBatch to a batch.
+constexpr uint64_t kBatch = 6;
+
+[[noreturn]] void RunBatchWriter(const std::string& path, int report_fd) {
+#ifdef __linux__
+  prctl(PR_SET_PDEATHSIG, SIGKILL);
+#endif
+  auto store = Store::Open(path);
+  if (!store.ok()) _exit(10);
+  const uint64_t ready = 0;
+  if (write(report_fd, &ready, sizeof ready) != ssize_t(sizeof ready)) _exit(13);
+  const auto deadline = std::chrono::steady_clock::now() + 10s;
+  for (uint64_t next = (*store)->MaxVersion("robot-a", "color") + 1; std::chrono::steady_clock::now() < deadline;) {
+    std::vector<core::WireModel> batch;
+    for (uint64_t i = 0; i < kBatch; i++) batch.push_back(CrashModel(next++));
+    std::vector<const core::WireModel*> ptrs;
+    for (const auto& w : batch) ptrs.push_back(&w);
+    std::vector<Status> results;
+    if (!(*store)->PutReceivedModels(ptrs, &results).ok()) _exit(11);
+    for (const auto& r : results)
+      if (!r.ok()) _exit(12);
+    const uint64_t last = next - 1;
+    if (write(report_fd, &last, sizeof last) != ssize_t(sizeof last)) _exit(13);
+  }
+  _exit(0);
+}
+
+TEST_F(StoreTest, ReceivedBatchesSurviveSigkillWholeOrNotAtAll) {
+  constexpr int kKills = 12;
+  const auto budget = std::chrono::steady_clock::now() + 15s;
+  const unsigned seed = std::random_device()();
+  std::mt19937 rng(seed);
+  std::uniform_int_distribution<int> delay_ms(5, 80);
+  uint64_t reported = 0;
+  for (int kills = 0; kills < kKills && std::chrono::steady_clock::now() < budget; kills++) {
+    int fds[2];
+    ASSERT_EQ(pipe(fds), 0) << std::strerror(errno);
+    Fd read_end{fds[0]}, write_end{fds[1]};
+    std::fflush(nullptr);
+    const pid_t pid = fork();
+    ASSERT_GE(pid, 0) << std::strerror(errno);
+    if (pid == 0) {
+      read_end.Close();
+      RunBatchWriter(Path(), write_end.fd);
+    }
+    Child child(pid);
+    write_end.Close();
+    pollfd ready{read_end.fd, POLLIN, 0};
+    ASSERT_EQ(poll(&ready, 1, 5000), 1) << "the writer did not open the store within 5 s";
+    std::this_thread::sleep_for(std::chrono::milliseconds(delay_ms(rng)));
+    const int status = child.Kill();
+    ASSERT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == SIGKILL)
+        << "writer exited on its own with code " << (WIFEXITED(status) ? WEXITSTATUS(status) : -1) << " (seed "
+        << seed << ")";
+    uint64_t last;
+    while (read(read_end.fd, &last, sizeof last) == ssize_t(sizeof last)) reported = std::max(reported, last);
+    auto store = Store::Open(Path());
+    ASSERT_TRUE(store.ok()) << store.status().ToString() << " (seed " << seed << ")";
+    const uint64_t max = (*store)->MaxVersion("robot-a", "color");
+    ASSERT_GE(max, reported) << "an acknowledged batch was lost (seed " << seed << ")";
+    ASSERT_EQ(max % kBatch, 0u) << "a batch was stored in part (seed " << seed << ")";
+  }
+  ASSERT_GT(reported, 0u) << "the writer never committed a batch (seed " << seed << ")";
+  EXPECT_EQ(RawSql(Path(), "PRAGMA integrity_check"), "ok");
+  auto store = OpenOrDie(Path());
+  ASSERT_TRUE(store);
+  const uint64_t max = store->MaxVersion("robot-a", "color");
+  for (uint64_t v = 1; v <= max; v++) {
+    auto got = store->GetModel("robot-a", "color", v);
+    ASSERT_TRUE(got.ok()) << "version " << v << " of " << max << " lost (seed " << seed << ")";
+    const auto expected = CrashModel(v);
+    EXPECT_EQ(got->wire.checksum, expected.checksum);
+    EXPECT_TRUE(got->wire.payload == expected.payload) << "version " << v;
+    EXPECT_EQ(core::ComputeChecksum(got->wire), got->wire.checksum);
+  }
+}
 
 TEST_F(StoreTest, SurvivesSigkillAtAnyMomentWithoutLosingCommittedRecords) {
   constexpr int kKills = 20;
