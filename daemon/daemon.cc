@@ -10,6 +10,11 @@
 namespace rmx::daemon {
 namespace {
 
+// Received models per intake batch (one store transaction): at most this many, and no more bytes than
+// this unless one model alone is larger. Larger batches stop paying once the commit is a small part.
+constexpr size_t kIntakeBatchModels = 64;
+constexpr size_t kIntakeBatchBytes = size_t(32) << 20;
+
 int64_t NowMs() {
   return std::chrono::duration_cast<std::chrono::milliseconds>(std::chrono::system_clock::now().time_since_epoch())
       .count();
@@ -58,8 +63,15 @@ Daemon::Daemon(core::Config config, std::unique_ptr<store::Store> store, std::un
   host_.set_keep_versions(config_.keep_versions);
   learn_ = std::make_unique<Executor>("learn");
   control_ = std::make_unique<Executor>("control", Executor::Mode::kHeld);  // released by Start()
+  // Models that arrive whole are batched (one store transaction for what queued up); a reassembled
+  // chunked one goes alone, so that Transfer::Verify sees its outcome.
+  models_in_ = std::make_unique<ModelBatcher>(
+      control_.get(), [this](std::vector<core::WireModel>&& batch) { IntakeModels(batch); }, kIntakeBatchModels,
+      kIntakeBatchBytes);
   transfer_ = std::make_unique<Transfer>(config_, store_.get(), &stats_, [this](core::WireModel&& w) {
-    control_->Post([this, w = std::move(w)] { transfer_->Verify(w, [&] { IntakeModel(w); }); });
+    std::vector<core::WireModel> one;
+    one.push_back(std::move(w));
+    control_->Post([this, one = std::move(one)] { transfer_->Verify(one[0], [&] { IntakeModels(one); }); });
   });
 }
 
@@ -259,7 +271,9 @@ void Daemon::OnPeerGone(const std::string& robot_id, bool clean) {
 }
 
 void Daemon::OnModel(core::WireModel&& m) {
-  control_->Post([this, m = std::move(m)] { IntakeModel(m); });
+  if (models_in_->Push(std::move(m))) return;
+  stats_.Inc("models_dropped");
+  stats_.Inc("models_dropped/shutting_down");
 }
 
 void Daemon::OnMembership(net::MembershipMsg&& m) {
@@ -369,44 +383,6 @@ void Daemon::OnRevocation(net::RevocationMsg&& m) {
 void Daemon::OnCommand(net::CommandMsg&& m) {
   if (!m.target.empty() && m.target != config_.robot_id) return;
   control_->Post([this, m = std::move(m)] { HandleCommand(m); });
-}
-
-// ---- model intake -------------------------------------------------------------------------------
-
-void Daemon::IntakeModel(const core::WireModel& wire) {
-  const std::string id = core::ModelId(wire.owner, wire.learner, wire.version);
-  auto drop = [&](const std::string& reason, const std::string& detail) {
-    stats_.Inc("models_dropped");
-    stats_.Inc("models_dropped/" + reason);
-    spdlog::warn("dropped model {} ({} bytes): {}: {}", id, wire.ByteSize(), reason, detail);
-  };
-  if (wire.owner == config_.robot_id) return drop("own_robot_id", "a peer publishes under our robot id");
-  // Signature and revocation first: nothing of an unverified model is decoded.
-  if (std::string detail, reason = security_->CheckModel(wire, &detail); !reason.empty()) return drop(reason, detail);
-  // Verify before decoding anything.
-  auto model = core::Open(wire);
-  if (!model.ok()) {
-    const auto& s = model.status();
-    return drop(s.code() == Code::kUnsupported ? "newer_schema" : s.message().find("checksum") != std::string::npos ? "checksum" : "decode",
-                s.message());
-  }
-  if (!registry_.Find(wire.kind)) return drop("unknown_kind", "kind '" + wire.kind + "' is not known to this build");
-  if (Status s = registry_.Validate(*model); !s.ok())
-    return drop(s.code() == Code::kUnsupported ? "newer_schema" : "decode", s.message());
-  // A stale or repeated version never replaces what we hold.
-  if (auto same = store_->GetModel(wire.owner, wire.learner, wire.version); same.ok()) {
-    if (same->wire.checksum == wire.checksum) {
-      stats_.Inc("models_duplicate");
-      return;
-    }
-    return drop("conflict", "version already held with another checksum");
-  }
-  if (store_->MaxVersion(wire.owner, wire.learner) > wire.version) return drop("stale", "a newer version is held");
-  if (Status s = store_->PutModel(wire, /*own=*/false, "received"); !s.ok()) return drop("store", s.ToString());
-  stats_.Inc("models_received");
-  spdlog::info("received model {} ({} bytes, kind {})", id, wire.ByteSize(), wire.kind);
-  if (config_.merge_policy == "auto")
-    learn_->Post([this, m = std::move(model).value()] { MergeReceived(m); });
 }
 
 void Daemon::MergeReceived(const core::Model& peer) {

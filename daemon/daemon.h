@@ -13,6 +13,7 @@
 #include "executor.h"
 #include "learn/registry.h"
 #include "learner_host.h"
+#include "model_batcher.h"
 #include "negotiator.h"
 #include "net/bus.h"
 #include "peer_table.h"
@@ -53,8 +54,10 @@ class Daemon : public net::BusHandler {
  private:
   Daemon(core::Config config, std::unique_ptr<store::Store> store, std::unique_ptr<Security> security);
 
-  // Model intake (control executor): verify, validate, deduplicate, store, then offer to learners.
-  void IntakeModel(const core::WireModel& wire);
+  // Model intake (model_intake.cc, control executor): verify, validate and deduplicate each model,
+  // store the batch's survivors in one transaction, count and log each, then offer them to learners.
+  void IntakeModels(const std::vector<core::WireModel>& batch);
+  void DropModel(const core::WireModel& wire, const std::string& reason, const std::string& detail);
   void MergeReceived(const core::Model& peer);  // learn executor
   // Learn executor helpers.
   void RunSources();
@@ -115,6 +118,8 @@ class Daemon : public net::BusHandler {
   std::mutex replies_mu_;
   std::map<std::string, std::optional<net::ReplyMsg>> replies_;  // nullopt = still running
   std::deque<std::string> reply_order_;
+
+  std::unique_ptr<ModelBatcher> models_in_;  // received models -> IntakeModels on control_
 
   // Declared last: destroyed first, so no task outlives what it uses.
   std::unique_ptr<Executor> learn_;

@@ -2,7 +2,9 @@
 // in one transaction (Store::PutReceivedModels). A batch is what has queued up by the time the
 // executor gets to it (never waited for: a lone model goes at once), at most max_models models and
 // max_bytes bytes (a larger model goes alone), in arrival order. Nothing queued is lost on shutdown:
-// once the executor stops taking tasks, the last drain hands over every batch left.
+// once the executor stops taking tasks, the last drain hands over every batch left. (An executor
+// stopped while still held drops its tasks, and with them what queued behind a drain: the daemon never
+// started, nothing of it was counted or stored.)
 #pragma once
 
 #include <cstddef>
