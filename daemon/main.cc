@@ -14,6 +14,7 @@
 #include "learn/registry.h"
 
 int main(int argc, char** argv) {
+  rmx::core::UseHugePagesForMalloc(argv);
   rmx::core::KeepFreedMemoryForReuse();
   CLI::App app{"rmxd: the rmx robot daemon (hosts learners, shares models over DDS)"};
   std::string config_path, store, robot_id, log_level;

@@ -1,6 +1,12 @@
 #include "core/allocator.h"
 
 #include <malloc.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <cstring>
+#include <fstream>
+#include <string>
 
 namespace rmx::core {
 
@@ -11,6 +17,28 @@ void KeepFreedMemoryForReuse(size_t keep_bytes) {
   mallopt(M_TOP_PAD, 64 << 20);                   // grow the heap in 64 MiB steps, not one page at a time
 #else
   (void)keep_bytes;
+#endif
+}
+
+void UseHugePagesForMalloc(char** argv) {
+#if defined(__GLIBC__) && defined(__linux__)
+  const char* off = std::getenv("RMX_MALLOC_HUGEPAGES");
+  if (off && std::strcmp(off, "0") == 0) return;
+  const char* tunables = std::getenv("GLIBC_TUNABLES");
+  const std::string current = tunables ? tunables : "";
+  if (current.find("glibc.malloc.hugetlb") != std::string::npos) return;  // set (by us or by the user)
+  std::ifstream thp("/sys/kernel/mm/transparent_hugepage/enabled");
+  std::string modes;
+  std::getline(thp, modes);
+  if (modes.find("[always]") == std::string::npos && modes.find("[madvise]") == std::string::npos) return;
+  const std::string value = (current.empty() ? "" : current + ":") + "glibc.malloc.hugetlb=1";
+  if (setenv("GLIBC_TUNABLES", value.c_str(), 1) != 0) return;
+  execv("/proc/self/exe", argv);
+  // exec failed: carry on without huge pages, and leave the environment as it was.
+  if (tunables) setenv("GLIBC_TUNABLES", current.c_str(), 1);
+  else unsetenv("GLIBC_TUNABLES");
+#else
+  (void)argv;
 #endif
 }
 

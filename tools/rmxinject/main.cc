@@ -80,7 +80,8 @@ rmx::Status SignAs(core::WireModel& wire, const std::string& team_dir, const std
 }
 
 int main(int argc, char** argv) {
-  rmx::core::KeepFreedMemoryForReuse();  // as rmxd does
+  rmx::core::UseHugePagesForMalloc(argv);  // as rmxd does
+  rmx::core::KeepFreedMemoryForReuse();
   CLI::App app{"rmx-inject: publish one valid or deliberately broken model (for tests)"};
   std::string owner = "intruder", learner = "color", mode = "valid", wait_for, dds_config;
   int domain = 0, timeout_ms = 5000;
