@@ -32,8 +32,13 @@ void UseHugePagesForMalloc(char** argv) {
   std::getline(thp, modes);
   if (modes.find("[always]") == std::string::npos && modes.find("[madvise]") == std::string::npos) return;
   const std::string value = (current.empty() ? "" : current + ":") + "glibc.malloc.hugetlb=1";
+  // The resolved path, not /proc/self/exe itself: the process would be named "exe" (ps, pgrep).
+  char self[4096];
+  const ssize_t n = readlink("/proc/self/exe", self, sizeof self - 1);
+  if (n <= 0 || size_t(n) >= sizeof self - 1) return;
+  self[n] = '\0';
   if (setenv("GLIBC_TUNABLES", value.c_str(), 1) != 0) return;
-  execv("/proc/self/exe", argv);
+  execv(self, argv);
   // exec failed: carry on without huge pages, and leave the environment as it was.
   if (tunables) setenv("GLIBC_TUNABLES", current.c_str(), 1);
   else unsetenv("GLIBC_TUNABLES");

@@ -14,12 +14,12 @@ namespace rmx::core {
 void KeepFreedMemoryForReuse(size_t keep_bytes = size_t(512) << 20);
 
 // Page faults again: glibc (2.35+) can ask the kernel for transparent huge pages for the heap
-// (tunable glibc.malloc.hugetlb=1: one fault per 2 MiB instead of per 4 KiB; on this VM it raised
-// model transfer 1.5-2x, docs/performance.md run 4), but reads its tunables only at process start.
-// When the kernel offers THP (transparent_hugepage/enabled is "always" or "madvise"), GLIBC_TUNABLES
-// does not set glibc.malloc.hugetlb already and RMX_MALLOC_HUGEPAGES is not "0", this adds it and
-// re-executes the program in place (same PID, same arguments, /proc/self/exe). Returns when it did
-// not re-execute (also when exec failed). Call first thing in main(), before any thread starts.
+// (tunable glibc.malloc.hugetlb=1: one fault per 2 MiB instead of per 4 KiB; see docs/performance.md
+// run 4 for what it changed here), but reads its tunables only at process start. When the kernel
+// offers THP (transparent_hugepage/enabled is "always" or "madvise"), GLIBC_TUNABLES does not set
+// glibc.malloc.hugetlb already and RMX_MALLOC_HUGEPAGES is not "0", this adds it and re-executes the
+// program in place: same PID, name and arguments (the file /proc/self/exe points to). Returns when it
+// did not re-execute (also when exec failed). Call first thing in main(), before any thread starts.
 void UseHugePagesForMalloc(char** argv);
 
 }  // namespace rmx::core
