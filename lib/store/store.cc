@@ -253,6 +253,12 @@ Status Prepare(sqlite3* db) {
   sqlite3_extended_result_codes(db, 1);
   sqlite3_busy_timeout(db, kBusyTimeoutMs);
   RMX_ASSIGN_OR_RETURN(int64_t version, CheckExisting(db));
+  // A fresh file gets 16 KiB pages (SQLite's default is 4 KiB): a model's payload is a chain of
+  // overflow pages, each written to the WAL and again at the checkpoint, so 4x fewer pages made a
+  // received model's commit about 2x faster (docs/performance.md, run 4), while a small row still
+  // commits in well under a millisecond. The size is fixed once the file has content: an existing
+  // store keeps the page size it was created with (SQLite can change it only by VACUUM outside WAL).
+  if (version == 0) RMX_RETURN_IF_ERROR(Exec(db, "PRAGMA page_size = 16384"));
   // WAL: a torn write is never seen after a crash. synchronous is set per transaction (Durability,
   // above); FULL here until the first one. journal_mode reports the mode it ended in; anything but
   // WAL means it was refused.
