@@ -1,6 +1,7 @@
 // Receiver intake, stage by stage and in one process (no DDS): what rmxd B does with a model once the
 // sample is taken — SHA-256 over the envelope, Open (checksum + meta), the payload's CBOR decode, the
-// kind's validation (decode + checks + Cholesky of every covariance), and the store commit. Each stage
+// kind's validation (decode + checks + Cholesky of every covariance), and the store commit (one model;
+// and a batch of received ones in one transaction, as rmxd's intake stores what queued up). Each stage
 // as MB/s of the envelope, over repeats, for the transfer sizes. Shows which stage bounds the transfer.
 #include <algorithm>
 #include <chrono>
@@ -48,7 +49,7 @@ Status RunIntake(const BenchOptions& o) {
   for (const Size& sz : sizes) {
     RMX_ASSIGN_OR_RETURN(core::Model model, tools::SyntheticPropertyModel({"bench-a", "intake", 1, sz.bytes, 7, 0}));
     const double mb = double(core::Seal(model).ByteSize()) / 1e6;
-    std::vector<double> sha, open, cbor, validate, put;
+    std::vector<double> sha, open, cbor, validate, put, batch;
     for (int r = 0; r < o.repeats; r++) {
       model.version = version++;
       const core::WireModel wire = core::Seal(model);
@@ -66,6 +67,20 @@ Status RunIntake(const BenchOptions& o) {
       cbor.push_back(mb / t_cbor * 1e3);
       validate.push_back(mb / t_val * 1e3);
       put.push_back(mb / t_put * 1e3);
+      // What rmxd's intake does with models that queued up: up to 8 received models and 32 MiB (as
+      // rmxd batches), one transaction, not hashed again (PutReceivedModels); MB/s of all of them.
+      const int kBatch = int(std::clamp<size_t>((size_t(32) << 20) / sz.bytes, 1, 8));
+      std::vector<core::WireModel> wires;
+      std::vector<const core::WireModel*> ptrs;
+      for (int i = 0; i < kBatch; i++) {
+        model.version = version++;
+        wires.push_back(core::Seal(model));
+      }
+      for (const auto& w : wires) ptrs.push_back(&w);
+      std::vector<Status> results;
+      RMX_ASSIGN_OR_RETURN(double t_batch, TimeMs([&] { return store->PutReceivedModels(ptrs, &results); }));
+      for (const auto& res : results) RMX_RETURN_IF_ERROR(res);
+      batch.push_back(mb * kBatch / t_batch * 1e3);
     }
     const std::string n = sz.name;
     Report(o, "intake", "sha256 " + n, Summarize(sha), "MB/s");
@@ -73,6 +88,7 @@ Status RunIntake(const BenchOptions& o) {
     Report(o, "intake", "cbor decode " + n, Summarize(cbor), "MB/s");
     Report(o, "intake", "validate (decode+checks) " + n, Summarize(validate), "MB/s");
     Report(o, "intake", "store put (commit) " + n, Summarize(put), "MB/s");
+    Report(o, "intake", "store put, batch of received (<= 8, 32 MiB) " + n, Summarize(batch), "MB/s");
   }
   return Status::Ok();
 }
