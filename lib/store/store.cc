@@ -10,6 +10,7 @@
 #include <utility>
 
 #include "core/cbor.h"
+#include "store/checkpointer.h"
 
 namespace rmx::store {
 namespace {
@@ -426,10 +427,20 @@ Result<std::unique_ptr<Store>> Store::Open(const std::string& path) {
   Status s = !db ? Status::Io("cannot allocate a SQLite handle") : rc != SQLITE_OK ? SqlError(db.get(), "open")
                                                                                   : Prepare(db.get());
   if (!s.ok()) return s.Annotate("open store " + path);
-  return std::unique_ptr<Store>(new Store(db.release(), path));
+  std::unique_ptr<Store> store(new Store(db.release(), path));
+  // SQLite's default threshold (1000 pages). Without the thread, SQLite checkpoints in COMMIT as before.
+  auto checkpointer = Checkpointer::Start(path, store->db_, 1000);
+  if (checkpointer.ok()) store->checkpointer_ = std::move(checkpointer).value();
+  else spdlog::warn("store {}: checkpoints stay in COMMIT: {}", path, checkpointer.status().ToString());
+  return store;
 }
 
-Store::~Store() { sqlite3_close_v2(db_); }
+Store::Store(sqlite3* db, std::string path) : db_(db), path_(std::move(path)) {}
+
+Store::~Store() {
+  checkpointer_.reset();  // first: closing the last connection then checkpoints and removes the WAL
+  sqlite3_close_v2(db_);
+}
 
 // --- models ---------------------------------------------------------------------------------------
 

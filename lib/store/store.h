@@ -1,4 +1,5 @@
-// The durable per-robot store: one SQLite database (WAL; synchronous per write, Durability in store.cc)
+// The durable per-robot store: one SQLite database (WAL; synchronous per write, Durability in store.cc;
+// checkpoints on a thread of their own, checkpointer.h)
 // holding every model version (own and received), labelled datasets, peers seen, and agreed mappings.
 // Every write is one transaction: after SIGKILL at any moment, Open() succeeds and holds exactly what
 // was committed (after a power loss too, but for the last of what peers resend). One mutex: thread-safe.
@@ -19,6 +20,8 @@
 struct sqlite3;
 
 namespace rmx::store {
+
+class Checkpointer;  // checkpointer.h
 
 // A stored model: the sealed envelope plus where it came from.
 struct StoredModel {
@@ -151,10 +154,11 @@ class Store {
   const std::string& path() const { return path_; }
 
  private:
-  Store(sqlite3* db, std::string path) : db_(db), path_(std::move(path)) {}
+  Store(sqlite3* db, std::string path);
   sqlite3* db_;
   std::string path_;
   mutable std::mutex mu_;
+  std::unique_ptr<Checkpointer> checkpointer_;  // copies the WAL into the file off the writing thread
 };
 
 }  // namespace rmx::store

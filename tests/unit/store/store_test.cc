@@ -273,6 +273,33 @@ TEST_F(StoreTest, PutReceivedModelsThatFailsAsATransactionStoresNothingOfTheBatc
   EXPECT_EQ(store->MaxVersion("robot-b", "color"), 1u);
 }
 
+TEST_F(StoreTest, TheWalIsCopiedIntoTheFileWhileTheStoreIsOpenAndEverythingReadsBack) {
+  auto store = OpenOrDie(Path());
+  ASSERT_TRUE(store);
+  // 48 models of 1 MiB, one commit each: about three times the checkpoint threshold (1000 pages).
+  std::vector<core::WireModel> wires;
+  for (uint64_t v = 1; v <= 48; v++) wires.push_back(MakeWire("robot-b", "big", v, Pattern(1 << 20, v)));
+  for (const auto& w : wires) {
+    std::vector<Status> results;
+    ASSERT_TRUE(store->PutReceivedModels({&w}, &results).ok());
+  }
+  // Only a checkpoint writes pages into the database file itself; COMMIT writes to the WAL.
+  const auto deadline = std::chrono::steady_clock::now() + 20s;
+  while (fs::file_size(Path()) < (32u << 20) && std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(20ms);
+  EXPECT_GE(fs::file_size(Path()), 32u << 20) << "no checkpoint copied the WAL into the file within 20 s";
+  for (const auto& w : wires) {
+    auto got = store->GetModel(w.owner, w.learner, w.version);
+    ASSERT_TRUE(got.ok()) << got.status().ToString();
+    EXPECT_TRUE(got->wire.payload == w.payload) << w.version;
+  }
+  store.reset();
+  EXPECT_FALSE(fs::exists(Path() + "-wal"));  // closed: everything in the file, the WAL removed
+  store = OpenOrDie(Path());
+  ASSERT_TRUE(store);
+  EXPECT_EQ(store->MaxVersion("robot-b", "big"), 48u);
+}
+
 TEST_F(StoreTest, VersionsLatestAndHistory) {
   auto store = OpenOrDie(Path());
   ASSERT_TRUE(store);
