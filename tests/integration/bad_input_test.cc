@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <set>
 
 #include "integration/harness.h"
 
@@ -44,6 +45,32 @@ TEST(BadInput, BrokenModelsAreDroppedCountedAndNeverStored) {
   EXPECT_GE(WaitUntil([&] { return Counter(kDomain, "robot-b", "models_received") >= 1; }, 5), 0);
   CmdResult stats = Ctl(kDomain, "robot-b", {"stats"});
   std::printf("measured: drops by reason: %s\n", stats.json["counters"].dump().c_str());
+}
+
+// One burst of 30, which the intake takes in batches of what queued up (one store transaction each;
+// how they fall into batches depends on timing and is not asserted): every third model is broken. Each
+// broken one is dropped and counted on its own; the valid ones around it are stored.
+TEST(BadInput, BrokenModelsAmongValidOnesInOneBurstAreDroppedOneByOne) {
+  const int kDomain = 115;
+  TempDir dir;
+  auto b = StartRmxd(dir, RobotConfig("robot-b", kDomain, dir.File("b.db")));
+  CmdResult inj = RunCommand({Bin("rmx-inject"), "--domain", std::to_string(kDomain), "--owner", "mixed", "--learner",
+                              "m", "--payload-bytes", "262144", "--count", "30", "--mode", "flip-payload",
+                              "--broken-every", "3", "--wait-for", "robot-b", "--timeout-ms", "20000"},
+                             60);
+  ASSERT_EQ(inj.rc, 0) << inj.err;
+  EXPECT_GE(WaitUntil([&] { return Counter(kDomain, "robot-b", "models_received") +
+                                       Counter(kDomain, "robot-b", "models_dropped") >= 30; }, 20), 0) << b->Log();
+  EXPECT_EQ(Counter(kDomain, "robot-b", "models_received"), 20u);
+  EXPECT_EQ(Counter(kDomain, "robot-b", "models_dropped/checksum"), 10u);
+  EXPECT_EQ(Counter(kDomain, "robot-b", "models_dropped"), 10u);
+  CmdResult models = Ctl(kDomain, "robot-b", {"models", "--peer", "mixed"});
+  ASSERT_EQ(models.rc, 0) << models.err;
+  std::set<std::string> stored, want;
+  for (const auto& m : models.json) stored.insert(m["learner"].get<std::string>());
+  for (int i = 0; i < 30; i++)
+    if (i % 3 != 2) want.insert("m-" + std::to_string(i));
+  EXPECT_EQ(stored, want);
 }
 
 TEST(BadInput, ConfigErrorsExitTwoWithOneLineNamingTheField) {

@@ -87,7 +87,7 @@ int main(int argc, char** argv) {
   int domain = 0, timeout_ms = 5000;
   uint64_t version = 1, seed = 1;
   size_t payload_bytes = 0, pad_bytes = 0;
-  int count = 1, changed = 0, readers = 1;
+  int count = 1, changed = 0, readers = 1, broken_every = 1;
   bool json = false, chunked = false;
   uint64_t budget = 0;
   int linger_ms = 3000;
@@ -115,6 +115,8 @@ int main(int argc, char** argv) {
   app.add_option("--via", via, "robot id of the publishing participant (a relay), default the owner");
   app.add_option("--mode", mode, "what to send (tamper-signed: change the payload after signing and fix the checksum)")
       ->check(CLI::IsMember({"valid", "flip-payload", "flip-meta", "unknown-kind", "newer-schema", "bad-payload", "tamper-signed"}));
+  app.add_option("--broken-every", broken_every, "with --count: apply --mode only to every K-th model, the rest valid")
+      ->check(CLI::Range(1, 100000));
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -123,22 +125,23 @@ int main(int argc, char** argv) {
   std::vector<core::WireModel> wires;
   for (int i = 0; i < count; i++) {
     const std::string name = count > 1 ? learner + "-" + std::to_string(i) : learner;
+    const std::string this_mode = i % broken_every == broken_every - 1 ? mode : "valid";
     auto model = payload_bytes > 0
                      ? tools::SyntheticPropertyModel({owner, name, version, payload_bytes, seed + uint64_t(i), changed})
                      : ValidModel(owner, name, version);
     if (!model.ok()) return std::fprintf(stderr, "rmx-inject: %s\n", model.status().ToString().c_str()), 1;
-    if (mode == "unknown-kind") model->kind = "telepathy";
-    if (mode == "newer-schema") model->schema = 99;
-    if (mode == "bad-payload") model->payload = core::ToCbor({{"not", "a property model"}});
+    if (this_mode == "unknown-kind") model->kind = "telepathy";
+    if (this_mode == "newer-schema") model->schema = 99;
+    if (this_mode == "bad-payload") model->payload = core::ToCbor({{"not", "a property model"}});
     if (pad_bytes > 0) model->provenance.notes["padding"] = std::string(pad_bytes, 'p');
     core::WireModel wire = core::Seal(*model);  // a consistent checksum for the modes above
-    if (mode == "flip-payload") wire.payload[wire.payload.size() / 2] ^= 0x01;
-    if (mode == "flip-meta") wire.meta[wire.meta.size() / 2] ^= 0x01;
+    if (this_mode == "flip-payload") wire.payload[wire.payload.size() / 2] ^= 0x01;
+    if (this_mode == "flip-meta") wire.meta[wire.meta.size() / 2] ^= 0x01;
     if (!team_dir.empty()) {
       if (rmx::Status s = SignAs(wire, team_dir, sign_as.empty() ? owner : sign_as); !s.ok())
         return std::fprintf(stderr, "rmx-inject: sign: %s\n", s.ToString().c_str()), 2;
     }
-    if (mode == "tamper-signed") {  // a relay that changes the model and makes the checksum match again
+    if (this_mode == "tamper-signed") {  // a relay that changes the model and makes the checksum match again
       wire.payload[wire.payload.size() / 2] ^= 0x01;
       wire.checksum = core::ComputeChecksum(wire);
     }
