@@ -2,6 +2,8 @@
 #pragma once
 
 #include <cstddef>
+#include <optional>
+#include <string>
 
 namespace rmx::core {
 
@@ -21,5 +23,12 @@ void KeepFreedMemoryForReuse(size_t keep_bytes = size_t(512) << 20);
 // program in place: same PID, name and arguments (the file /proc/self/exe points to). Returns when it
 // did not re-execute (also when exec failed). Call first thing in main(), before any thread starts.
 void UseHugePagesForMalloc(char** argv);
+
+// The decision above, without the process: the GLIBC_TUNABLES value to re-execute with, or none
+// (RMX_MALLOC_HUGEPAGES is "0", the tunable is already set, or `thp_modes`, the first line of
+// /sys/kernel/mm/transparent_hugepage/enabled, selects neither "always" nor "madvise"). Other
+// tunables the user set are kept.
+std::optional<std::string> HugePageTunables(const char* rmx_setting, const char* glibc_tunables,
+                                            const std::string& thp_modes);
 
 }  // namespace rmx::core

@@ -4,6 +4,10 @@
 #include <signal.h>
 
 #include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <iterator>
+#include <string>
 
 #include "integration/harness.h"
 
@@ -54,6 +58,29 @@ TEST(Exchange, SigkilledPeerIsShownNotAliveWithinItsLease) {
   EXPECT_LT(t, 1.0 + 0.6 * TimeScale());
   CmdResult peers = Ctl(kDomain, "robot-b", {"peers"});
   EXPECT_EQ(peers.json[0]["gone"], "lost");
+}
+
+// rmxd re-executes itself once with glibc's huge-page tunable (core::UseHugePagesForMalloc): it must
+// stay the same process to whoever started it (same PID, named rmxd) and answer as usual.
+TEST(Exchange, RmxdRunsWithHugePagesUnderItsOwnPidAndName) {
+  std::ifstream thp("/sys/kernel/mm/transparent_hugepage/enabled");
+  std::string modes;
+  std::getline(thp, modes);
+  if (modes.find("[always]") == std::string::npos && modes.find("[madvise]") == std::string::npos)
+    GTEST_SKIP() << "the kernel offers no transparent huge pages ('" << modes << "'): rmxd does not re-execute";
+  if (const char* off = std::getenv("RMX_MALLOC_HUGEPAGES"); off && std::string(off) == "0")
+    GTEST_SKIP() << "RMX_MALLOC_HUGEPAGES=0 is set";
+  const int kDomain = 106;
+  TempDir dir;
+  auto a = StartRmxd(dir, RobotConfig("robot-a", kDomain, dir.File("a.db")));
+  ASSERT_GE(WaitUntil([&] { return Ctl(kDomain, "robot-a", {"stats"}).rc == 0; }, 10), 0) << a->Log();
+  std::ifstream comm("/proc/" + std::to_string(a->pid()) + "/comm");
+  std::string name;
+  std::getline(comm, name);
+  EXPECT_EQ(name, "rmxd");
+  std::ifstream environ("/proc/" + std::to_string(a->pid()) + "/environ");
+  const std::string env((std::istreambuf_iterator<char>(environ)), std::istreambuf_iterator<char>());
+  EXPECT_NE(env.find("glibc.malloc.hugetlb="), std::string::npos);  // ours, or the user's own value
 }
 
 TEST(Exchange, CleanShutdownIsSeenAsLeaving) {
