@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "common/progress.h"
 #include "core/status.h"
 
 namespace rmx::bench {
@@ -17,6 +18,7 @@ struct BenchOptions {
   std::string dds_config;        // Cyclone XML file used by rmxd, rmx-inject and ddsperf; "" = rmx's built-in
   std::string csv;               // append every figure as a CSV row here ("" = none)
   std::vector<std::string> sizes;  // transfer sizes to run ("64KB", "1MB", ...; empty = all)
+  tools::Progress* progress = nullptr;  // the running section's "case k/n, time left" line (stderr), if any
 };
 
 struct Summary {
@@ -25,7 +27,7 @@ struct Summary {
 };
 Summary Summarize(std::vector<double> values);
 
-// Prints "name  min  median  max  unit" and appends the CSV row.
+// Prints "name  min  median  max  unit" (stdout, with o.progress's line out of its way) and appends the CSV row.
 void Report(const BenchOptions& o, const std::string& section, const std::string& name, const Summary& s,
             const std::string& unit);
 void Note(const std::string& line);

@@ -2,6 +2,8 @@
 // any other, minus the moment the first was forked (so it includes process start, store open and
 // joining DDS). Departure: one daemon is SIGKILLed; the figure is when the others mark it not alive.
 #include <chrono>
+#include <filesystem>
+#include <system_error>
 
 #include "bench/bench.h"
 #include "common/team.h"
@@ -22,8 +24,12 @@ struct Round {
 };
 
 Result<Round> DiscoveryRound(const BenchOptions& o, int n, int repeat, int lease_ms) {
-  RMX_ASSIGN_OR_RETURN(auto team, tools::Team::Create(o.domain, o.workdir + "/discovery-" + std::to_string(n) + "-" +
-                                                                    std::to_string(repeat)));
+  // Stores left by an earlier run in the same workdir remember when they first saw each peer (then,
+  // not now: the figure came out 0): start empty.
+  const std::string dir = o.workdir + "/discovery-" + std::to_string(n) + "-" + std::to_string(repeat);
+  std::error_code ec;
+  std::filesystem::remove_all(dir, ec);
+  RMX_ASSIGN_OR_RETURN(auto team, tools::Team::Create(o.domain, dir));
   const double t0 = WallMs();
   for (int i = 0; i < n; i++) {
     core::Json cfg = {{"robot_id", Id(i)}, {"log_level", "warn"}, {"liveliness_lease_ms", lease_ms}};
@@ -75,17 +81,22 @@ Status RunDiscovery(const BenchOptions& o) {
   const int lease_ms = 2000;  // rmxd's default liveliness_lease_ms
   Note("discovery: N rmxd forked at once until each lists all others alive (includes process start); "
        "SIGKILL until a peer marks it lost (lease " + std::to_string(lease_ms) + " ms)");
+  tools::Progress progress("discovery case", int(sizes.size()) * o.repeats);
+  BenchOptions so = o;
+  so.progress = &progress;
   for (int n : sizes) {
     std::vector<double> disc, lost;
     for (int r = 0; r < o.repeats; r++) {
+      progress.Next(std::to_string(n) + " daemons, repeat " + std::to_string(r + 1) + "/" + std::to_string(o.repeats));
       auto round = DiscoveryRound(o, n, r, lease_ms);
       if (!round.ok()) return round.status().Annotate("discovery of " + std::to_string(n));
       disc.push_back(round->discovery_ms);
       lost.push_back(round->lost_ms);
     }
-    Report(o, "discovery", "discovery " + std::to_string(n) + " daemons", Summarize(disc), "ms");
-    Report(o, "discovery", "SIGKILL noticed (" + std::to_string(n) + " daemons)", Summarize(lost), "ms");
+    Report(so, "discovery", "discovery " + std::to_string(n) + " daemons", Summarize(disc), "ms");
+    Report(so, "discovery", "SIGKILL noticed (" + std::to_string(n) + " daemons)", Summarize(lost), "ms");
   }
+  progress.Finish();
   return Status::Ok();
 }
 

@@ -46,7 +46,11 @@ Status RunIntake(const BenchOptions& o) {
   RMX_ASSIGN_OR_RETURN(std::unique_ptr<store::Store> store, store::Store::Open(dir + "/store.db"));
   Note("intake: one process, no DDS; MB/s of the envelope per stage (store on " + dir + ")");
   uint64_t version = 1;
+  tools::Progress progress("intake size", int(sizes.size()));
+  BenchOptions so = o;
+  so.progress = &progress;
   for (const Size& sz : sizes) {
+    progress.Next(std::string(sz.name) + ", " + std::to_string(o.repeats) + " repeat(s)");
     RMX_ASSIGN_OR_RETURN(core::Model model, tools::SyntheticPropertyModel({"bench-a", "intake", 1, sz.bytes, 7, 0}));
     const double mb = double(core::Seal(model).ByteSize()) / 1e6;
     std::vector<double> sha, open, cbor, validate, put, batch;
@@ -83,13 +87,14 @@ Status RunIntake(const BenchOptions& o) {
       batch.push_back(mb * kBatch / t_batch * 1e3);
     }
     const std::string n = sz.name;
-    Report(o, "intake", "sha256 " + n, Summarize(sha), "MB/s");
-    Report(o, "intake", "open (checksum+meta) " + n, Summarize(open), "MB/s");
-    Report(o, "intake", "cbor decode " + n, Summarize(cbor), "MB/s");
-    Report(o, "intake", "validate (decode+checks) " + n, Summarize(validate), "MB/s");
-    Report(o, "intake", "store put (commit) " + n, Summarize(put), "MB/s");
-    Report(o, "intake", "store put, batch of received (<= 8, 32 MiB) " + n, Summarize(batch), "MB/s");
+    Report(so, "intake", "sha256 " + n, Summarize(sha), "MB/s");
+    Report(so, "intake", "open (checksum+meta) " + n, Summarize(open), "MB/s");
+    Report(so, "intake", "cbor decode " + n, Summarize(cbor), "MB/s");
+    Report(so, "intake", "validate (decode+checks) " + n, Summarize(validate), "MB/s");
+    Report(so, "intake", "store put (commit) " + n, Summarize(put), "MB/s");
+    Report(so, "intake", "store put, batch of received (<= 8, 32 MiB) " + n, Summarize(batch), "MB/s");
   }
+  progress.Finish();
   return Status::Ok();
 }
 

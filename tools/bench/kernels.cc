@@ -298,12 +298,17 @@ Status Sarsa(const BenchOptions& o) {
 
 Status RunKernels(const BenchOptions& o) {
   Note("kernels: one process, learners of lib/learn on synthetic data; growth over sizes, library ratio where one does the same job");
-  RMX_RETURN_IF_ERROR(Memberships(o).Annotate("memberships"));
-  RMX_RETURN_IF_ERROR(SvmTraining(o).Annotate("svm training"));
-  RMX_RETURN_IF_ERROR(SvmMerge(o).Annotate("svm merge"));
-  RMX_RETURN_IF_ERROR(Replay(o).Annotate("replay"));
-  RMX_RETURN_IF_ERROR(Traversability(o).Annotate("traversability"));
-  RMX_RETURN_IF_ERROR(Sarsa(o).Annotate("sarsa"));
+  const std::vector<std::pair<std::string, Status (*)(const BenchOptions&)>> kernels = {
+      {"memberships", Memberships}, {"svm training", SvmTraining}, {"svm merge", SvmMerge},
+      {"replay", Replay},           {"traversability", Traversability}, {"sarsa", Sarsa}};
+  tools::Progress progress("kernel", int(kernels.size()));
+  BenchOptions so = o;
+  so.progress = &progress;
+  for (const auto& [name, run] : kernels) {
+    progress.Next(name);
+    RMX_RETURN_IF_ERROR(run(so).Annotate(name));
+  }
+  progress.Finish();
   return Status::Ok();
 }
 

@@ -74,8 +74,14 @@ Status RunLatency(const BenchOptions& o) {
   Note("latency: membership A -> stored by rmxd B (upper bound: one stats poll), ddsperf ping-pong median/2, "
        "stats verb round trip");
   const int samples = o.smoke ? 5 : 50;
+  // Three measurements of o.repeats cases each: memberships one by one, ddsperf, bursts.
+  tools::Progress progress("latency case", 3 * o.repeats);
+  BenchOptions so = o;
+  so.progress = &progress;
+  const std::string of_n = "/" + std::to_string(o.repeats);
   std::vector<double> lat, rtt;
   for (int r = 0; r < samples * o.repeats; r++) {
+    if (r % samples == 0) progress.Next("memberships one by one, repeat " + std::to_string(r / samples + 1) + of_n);
     RMX_ASSIGN_OR_RETURN(uint64_t before, Counter(*team, "bench-b", "memberships_received"));
     const auto t0 = Clock::now();
     RMX_RETURN_IF_ERROR(bus->PublishMembership(membership()));
@@ -88,18 +94,20 @@ Status RunLatency(const BenchOptions& o) {
     }
     lat.push_back(Us(Clock::now() - t0));
   }
-  Report(o, "latency", "membership A->stored by B", Summarize(lat), "us");
-  Report(o, "latency", "stats verb round trip", Summarize(rtt), "us");
+  Report(so, "latency", "membership A->stored by B", Summarize(lat), "us");
+  Report(so, "latency", "stats verb round trip", Summarize(rtt), "us");
   std::vector<double> dds;
   for (int r = 0; r < o.repeats; r++) {
+    progress.Next("ddsperf ping-pong, repeat " + std::to_string(r + 1) + of_n);
     RMX_ASSIGN_OR_RETURN(double us, DdsperfRoundTripMedianUs(o, o.smoke ? 2 : 3));
     dds.push_back(us / 2);
   }
-  Report(o, "latency", "ddsperf ping-pong median/2", Summarize(dds), "us");
+  Report(so, "latency", "ddsperf ping-pong median/2", Summarize(dds), "us");
 
   const int burst = o.smoke ? 200 : 2000;
   std::vector<double> rate;
   for (int r = 0; r < o.repeats; r++) {
+    progress.Next("burst of " + std::to_string(burst) + " memberships, repeat " + std::to_string(r + 1) + of_n);
     RMX_ASSIGN_OR_RETURN(uint64_t before, Counter(*team, "bench-b", "memberships_received"));
     const auto t0 = Clock::now();
     for (int i = 0; i < burst; i++) RMX_RETURN_IF_ERROR(bus->PublishMembership(membership()));
@@ -113,7 +121,8 @@ Status RunLatency(const BenchOptions& o) {
         std::chrono::seconds(120), std::to_string(burst) + " memberships on bench-b"));
     rate.push_back(burst / std::chrono::duration<double>(Clock::now() - t0).count());
   }
-  Report(o, "latency", "memberships stored/s (burst " + std::to_string(burst) + ")", Summarize(rate), "1/s");
+  Report(so, "latency", "memberships stored/s (burst " + std::to_string(burst) + ")", Summarize(rate), "1/s");
+  progress.Finish();
   return Status::Ok();
 }
 

@@ -19,8 +19,12 @@ Summary Summarize(std::vector<double> v) {
 
 void Report(const BenchOptions& o, const std::string& section, const std::string& name, const Summary& s,
             const std::string& unit) {
-  std::printf("  %-44s %12.4g %12.4g %12.4g  %-14s (n=%d)\n", name.c_str(), s.min, s.median, s.max, unit.c_str(), s.n);
-  std::fflush(stdout);
+  auto print = [&] {
+    std::printf("  %-44s %12.4g %12.4g %12.4g  %-14s (n=%d)\n", name.c_str(), s.min, s.median, s.max, unit.c_str(), s.n);
+    std::fflush(stdout);
+  };
+  if (o.progress) o.progress->Around(print);
+  else print();
   if (o.csv.empty()) return;
   std::ofstream out(o.csv, std::ios::app);
   out << section << ',' << name << ',' << s.min << ',' << s.median << ',' << s.max << ',' << unit << ',' << s.n << '\n';

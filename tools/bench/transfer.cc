@@ -84,6 +84,9 @@ Status RunTransfer(const BenchOptions& o) {
   RMX_ASSIGN_OR_RETURN(auto team, tools::Team::Create(o.domain, o.workdir + "/transfer"));
   Note("transfer: rmx-inject -> rmxd (verify, validate, store) vs ddsperf pub/sub, Cyclone config " +
        CycloneConfigPath(o));
+  tools::Progress progress("transfer case", int(sizes.size()) * o.repeats);
+  BenchOptions so = o;
+  so.progress = &progress;
   for (const Size& sz : sizes) {
     const int count = int(std::max<size_t>(1, burst_bytes / sz.bytes));
     const std::string robot = std::string("bench-b-") + sz.name;
@@ -93,6 +96,7 @@ Status RunTransfer(const BenchOptions& o) {
     std::vector<double> rmx, dds, ratio, chunked, chunked_ratio;
     const bool try_chunked = sz.bytes >= (1 << 20);  // rmxd's default transfer.chunked_min_bytes
     for (int r = 0; r < o.repeats; r++) {
+      progress.Next(std::string(sz.name) + ", repeat " + std::to_string(r + 1) + "/" + std::to_string(o.repeats));
       auto mbs = RmxBurst(o, *team, robot, "r" + std::to_string(r) + "-", sz.bytes, count, false);
       if (!mbs.ok()) return mbs.status().Annotate(std::string("rmx transfer ") + sz.name);
       if (try_chunked) {
@@ -108,14 +112,15 @@ Status RunTransfer(const BenchOptions& o) {
       if (try_chunked) chunked_ratio.push_back(chunked.back() / *d);
     }
     RMX_RETURN_IF_ERROR(team->Stop(robot));
-    Report(o, "transfer", std::string("rmx ") + sz.name + " x" + std::to_string(count), Summarize(rmx), "MB/s");
-    Report(o, "transfer", std::string("ddsperf ") + sz.name, Summarize(dds), "MB/s");
-    Report(o, "transfer", std::string("ratio ") + sz.name, Summarize(ratio), "rmx/ddsperf");
+    Report(so, "transfer", std::string("rmx ") + sz.name + " x" + std::to_string(count), Summarize(rmx), "MB/s");
+    Report(so, "transfer", std::string("ddsperf ") + sz.name, Summarize(dds), "MB/s");
+    Report(so, "transfer", std::string("ratio ") + sz.name, Summarize(ratio), "rmx/ddsperf");
     if (try_chunked) {
-      Report(o, "transfer", std::string("rmx chunked ") + sz.name + " x" + std::to_string(count), Summarize(chunked), "MB/s");
-      Report(o, "transfer", std::string("ratio chunked ") + sz.name, Summarize(chunked_ratio), "rmx/ddsperf");
+      Report(so, "transfer", std::string("rmx chunked ") + sz.name + " x" + std::to_string(count), Summarize(chunked), "MB/s");
+      Report(so, "transfer", std::string("ratio chunked ") + sz.name, Summarize(chunked_ratio), "rmx/ddsperf");
     }
   }
+  progress.Finish();
   return Status::Ok();
 }
 

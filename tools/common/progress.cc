@@ -89,6 +89,18 @@ void Progress::Print(const std::string& line) {
   Step(last_, last_detail_);
 }
 
+void Progress::Around(const std::function<void()>& write) {
+  if (!tty_ || !open_line_) {
+    write();
+    return;
+  }
+  std::fprintf(options_.out, "\r\x1b[K");  // back to the start of the line, erased
+  std::fflush(options_.out);
+  open_line_ = false;
+  write();
+  Step(last_, last_detail_);
+}
+
 void Progress::Step(int k, const std::string& detail) {
   last_ = k;
   last_detail_ = detail;

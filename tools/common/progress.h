@@ -50,6 +50,9 @@ class Progress {
   // Prints one line of the tool's own output (a result, a warning) above the progress line, which
   // is then redrawn; a plain line otherwise.
   void Print(const std::string& line);
+  // Runs `write`, which prints to another stream that shares the terminal (a report on stdout), with
+  // the progress line taken off the screen first and drawn again after; just runs it otherwise.
+  void Around(const std::function<void()>& write);
   // All steps are done: prints the total time.
   void Finish();
 

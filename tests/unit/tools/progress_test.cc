@@ -94,6 +94,26 @@ TEST(Progress, OutputOfTheToolGoesAboveTheProgressLine) {
   EXPECT_EQ(plain.Text(), "seed 1/2 | 0.0s elapsed | time left unknown\nresult\n");
 }
 
+TEST(Progress, OutputOnAnotherStreamGetsTheLineOutOfItsWay) {
+  Capture c;
+  std::string order;  // what reached the terminal, in order: the progress stream, then the report
+  {
+    Progress p("case", 2, c.Opts(1));
+    p.Step(1);
+    p.Around([&] { order = c.Text(); });  // the report is written here (stdout in rmx-bench)
+  }
+  // The line was erased before the report and drawn again after it.
+  EXPECT_EQ(order, "\rcase 1/2 | 0.0s elapsed | time left unknown\x1b[K\r\x1b[K");
+  EXPECT_EQ(c.Text(), order + "\rcase 1/2 | 0.0s elapsed | time left unknown\x1b[K\n");
+  Capture plain;
+  Progress q("case", 2, plain.Opts(0));
+  q.Step(1);
+  bool ran = false;
+  q.Around([&] { ran = true; });
+  EXPECT_TRUE(ran);
+  EXPECT_EQ(plain.Text(), "case 1/2 | 0.0s elapsed | time left unknown\n");  // nothing to take away
+}
+
 TEST(Progress, JsonIsOneObjectPerLine) {
   Capture c;
   Progress p("seed", 4, c.Opts(1, true));  // json wins over a terminal

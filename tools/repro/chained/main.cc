@@ -37,19 +37,33 @@ int main(int argc, char** argv) {
   std::vector<repro::RunResult> runs;
   int domain = s.first_domain;
   bool failed = false;
+  const auto& arrangements = repro::Arrangements();
+  // One step per chain run (data set x camera arrangement) with the time left, and each run's lines
+  // above it, on stderr; stdout gets where the report went.
+  tools::Progress progress("chain run", int(sets.size() * arrangements.size()));
+  s.progress = &progress;
+  auto say = [&](const std::string& line) { repro::Say(s, line); };
+  char buf[256];
   for (const auto& d : sets)
-    for (const auto& a : repro::Arrangements()) {
-      std::printf("%s, %s (domain %d)\n", d.name.c_str(), a.name.c_str(), domain);
+    for (const auto& a : arrangements) {
+      progress.Next(d.name + ", " + a.name);
+      std::snprintf(buf, sizeof buf, "%s, %s (domain %d)", d.name.c_str(), a.name.c_str(), domain);
+      say(buf);
       runs.push_back(repro::RunChain(s, d, a, domain++));
       const auto& r = runs.back();
       if (!r.status.ok()) {
         failed = true;
-        std::fprintf(stderr, "repro-chained: %s %s: %s\n", d.name.c_str(), a.name.c_str(), r.status.ToString().c_str());
+        say("repro-chained: " + d.name + " " + a.name + ": " + r.status.ToString());
         continue;
       }
-      for (const auto& h : r.chain) std::printf("  %s depth %d: accuracy %.3f F1 %.3f\n", h.robot.c_str(), h.depth, h.accuracy, h.f1);
-      std::printf("  robot-n (non-co-located): accuracy %.3f F1 %.3f\n", r.direct.accuracy, r.direct.f1);
+      for (const auto& h : r.chain) {
+        std::snprintf(buf, sizeof buf, "  %s depth %d: accuracy %.3f F1 %.3f", h.robot.c_str(), h.depth, h.accuracy, h.f1);
+        say(buf);
+      }
+      std::snprintf(buf, sizeof buf, "  robot-n (non-co-located): accuracy %.3f F1 %.3f", r.direct.accuracy, r.direct.f1);
+      say(buf);
     }
+  progress.Finish();
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   Status w = repro::WriteReport(s, sets, runs, seconds);
   if (!w.ok()) {

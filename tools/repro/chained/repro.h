@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "common/progress.h"
 #include "core/cbor.h"
 #include "core/dataset.h"
 #include "core/status.h"
@@ -55,7 +56,11 @@ struct Settings {
   std::string out = "docs/results";
   bool quick = false;
   std::string command_line;
+  tools::Progress* progress = nullptr;  // where lines of a run go (above the progress line); stderr if none
 };
+
+// A line of a run's log: through the progress display when there is one.
+void Say(const Settings& s, const std::string& line);
 
 Result<DataSet> MakeColours(const Settings& s);
 Result<DataSet> MakeDigits(const Settings& s);

@@ -120,8 +120,10 @@ Status Run(const Settings& s, const DataSet& d, const Arrangement& a, int domain
     h.label_accuracy = lab["accuracy"].get<double>();
     h.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     out->chain.push_back(h);
-    std::printf("  %s %s: %s trained on %s's labels (label accuracy %.3f)\n", d.name.c_str(), a.name.c_str(),
-                student.c_str(), teacher.c_str(), h.label_accuracy);
+    char line[256];
+    std::snprintf(line, sizeof line, "  %s %s: %s trained on %s's labels (label accuracy %.3f)", d.name.c_str(),
+                  a.name.c_str(), student.c_str(), teacher.c_str(), h.label_accuracy);
+    Say(s, line);
   }
   for (auto& h : out->chain) RMX_RETURN_IF_ERROR(Evaluate(*team, d, &h));
   // robot-n: robot-a's model, adopted as it is.
@@ -133,6 +135,11 @@ Status Run(const Settings& s, const DataSet& d, const Arrangement& a, int domain
 }
 
 }  // namespace
+
+void Say(const Settings& s, const std::string& line) {
+  if (s.progress) s.progress->Print(line);
+  else std::fprintf(stderr, "%s\n", line.c_str());
+}
 
 RunResult RunChain(const Settings& s, const DataSet& d, const Arrangement& a, int domain) {
   RunResult r;
