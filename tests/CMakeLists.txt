@@ -3,7 +3,11 @@ include(GoogleTest)
 
 # Per-test time limits are for a normal build; under a sanitizer the numeric tests run 10-30x slower
 # (measured: TraversabilityTransfer.MergedStudentBeatsStudentAloneOnRoom 3.9 s, 87 s under ASan+UBSan).
-if(RMX_ASAN OR RMX_TSAN)
+# ThreadSanitizer slows rmxd's threads and its DDS traffic more than ASan does (rmxctl's 25 s ran out
+# on a `train` at 5x), so it gets a larger scale.
+if(RMX_TSAN)
+  set(rmx_timeout_scale 20)
+elseif(RMX_ASAN)
   set(rmx_timeout_scale 5)
 else()
   set(rmx_timeout_scale 1)

@@ -16,7 +16,8 @@ constexpr int kDomain = 217;
 
 // rmxctl with a Cyclone config ("" = the built-in, unsecured loopback).
 CmdResult SecCtl(const std::string& dds_config, const std::string& robot, const std::vector<std::string>& args) {
-  std::vector<std::string> argv = {Bin("rmxctl"), "--domain", std::to_string(kDomain), "--timeout", "5", "--json"};
+  std::vector<std::string> argv = {Bin("rmxctl"), "--domain", std::to_string(kDomain), "--timeout",
+                                   std::to_string(5 * TimeScale()), "--json"};
   if (!dds_config.empty()) argv.insert(argv.end(), {"--dds-config", dds_config});
   if (!robot.empty()) argv.insert(argv.end(), {"--robot", robot});
   argv.insert(argv.end(), args.begin(), args.end());

@@ -52,7 +52,7 @@ struct CmdResult {
 };
 
 // Every deadline below (Process::Wait, RunCommand, Ctl, WaitUntil) is multiplied by this: 1 in a
-// normal build, 5 under a sanitizer (RMX_TIME_SCALE from tests/CMakeLists.txt), where rmxd runs
+// normal build, 5 under ASan, 20 under TSan (RMX_TIME_SCALE from tests/CMakeLists.txt), where rmxd runs
 // several times slower; the sanitizer suite checks memory and threads, not speed.
 double TimeScale();
 

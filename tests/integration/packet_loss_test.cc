@@ -120,7 +120,8 @@ struct Side {
 
 CmdResult NsCtl(const Side& s, int domain, const std::vector<std::string>& args, int timeout_s = 10) {
   std::vector<std::string> argv = {kIp, "netns", "exec", s.ns, Bin("rmxctl"), "--dds-config", s.xml, "--domain",
-                                   std::to_string(domain), "--timeout", std::to_string(timeout_s), "--json", "--robot", s.id};
+                                   std::to_string(domain), "--timeout", std::to_string(timeout_s * TimeScale()), "--json",
+                                   "--robot", s.id};
   argv.insert(argv.end(), args.begin(), args.end());
   return RunCommand(argv, timeout_s + 10);
 }
