@@ -18,7 +18,7 @@ uint64_t Counter(int domain, const std::string& robot, const std::string& name) 
 
 CmdResult Inject(int domain, const std::string& mode, const std::string& owner = "intruder") {
   return RunCommand({Bin("rmx-inject"), "--domain", std::to_string(domain), "--owner", owner, "--mode", mode,
-                     "--wait-for", "robot-b", "--timeout-ms", "8000"}, 20);
+                     "--wait-for", "robot-b", "--timeout-ms", ScaledMs(8000)}, 20);
 }
 
 TEST(BadInput, BrokenModelsAreDroppedCountedAndNeverStored) {
@@ -56,7 +56,7 @@ TEST(BadInput, BrokenModelsAmongValidOnesInOneBurstAreDroppedOneByOne) {
   auto b = StartRmxd(dir, RobotConfig("robot-b", kDomain, dir.File("b.db")));
   CmdResult inj = RunCommand({Bin("rmx-inject"), "--domain", std::to_string(kDomain), "--owner", "mixed", "--learner",
                               "m", "--payload-bytes", "262144", "--count", "30", "--mode", "flip-payload",
-                              "--broken-every", "3", "--wait-for", "robot-b", "--timeout-ms", "20000"},
+                              "--broken-every", "3", "--wait-for", "robot-b", "--timeout-ms", ScaledMs(20000)},
                              60);
   ASSERT_EQ(inj.rc, 0) << inj.err;
   EXPECT_GE(WaitUntil([&] { return Counter(kDomain, "robot-b", "models_received") +

@@ -36,7 +36,7 @@ std::vector<std::string> InjectArgs(int domain, uint64_t version, int changed, u
   return {Bin("rmx-inject"), "--domain", std::to_string(domain), "--owner", "bench-a", "--learner", "big",
           "--model-version", std::to_string(version), "--payload-bytes", std::to_string(kModelBytes),
           "--changed-properties", std::to_string(changed), "--chunked", "--budget-bytes-per-s", std::to_string(budget),
-          "--linger-ms", "4000", "--wait-for", "robot-b", "--timeout-ms", "120000", "--json", "1"};
+          "--linger-ms", "4000", "--wait-for", "robot-b", "--timeout-ms", ScaledMs(120000), "--json", "1"};
 }
 
 // The last JSON line of rmx-inject's output.

@@ -62,11 +62,11 @@ TEST(DdsSecurity, TeamExchangesOutsiderMatchesNothingSubscribeOnlyCannotPublish)
       << s->Log();
   // An rmx-inject with robot-s's credentials cannot even create a model writer.
   CmdResult inject_s = RunCommand({Bin("rmx-inject"), "--domain", std::to_string(kDomain), "--owner", "robot-s",
-                                   "--dds-config", cfg_s, "--team-dir", team, "--timeout-ms", "3000"}, 30);
+                                   "--dds-config", cfg_s, "--team-dir", team, "--timeout-ms", ScaledMs(3000)}, 30);
   EXPECT_NE(inject_s.rc, 0) << inject_s.out;
   // A second outsider publishes a model of its own.
   CmdResult inject_x = RunCommand({Bin("rmx-inject"), "--domain", std::to_string(kDomain), "--owner", "robot-q",
-                                   "--timeout-ms", "2000"}, 30);
+                                   "--timeout-ms", ScaledMs(2000)}, 30);
   ASSERT_TRUE(x->Running()) << x->Log();
   // Give the outsider's samples every chance to arrive.
   ASSERT_GE(WaitUntil([&] { return Counter(SecCtl("", "robot-x", {"stats"}), "models_published") >= 1; }, 30), 0)

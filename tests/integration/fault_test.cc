@@ -26,7 +26,7 @@ uint64_t Counter(int domain, const std::string& robot, const std::string& name) 
 std::vector<std::string> InjectArgs(int domain, const std::string& owner, uint64_t version, size_t pad_bytes) {
   return {Bin("rmx-inject"), "--domain", std::to_string(domain), "--owner", owner, "--model-version",
           std::to_string(version), "--pad-bytes", std::to_string(pad_bytes), "--wait-for", "robot-b",
-          "--timeout-ms", "30000"};
+          "--timeout-ms", ScaledMs(30000)};
 }
 
 // Ctl, but a daemon busy storing a 16 MB model on a loaded machine may miss rmxctl's 5 s: ask again

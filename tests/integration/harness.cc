@@ -100,6 +100,8 @@ double TimeScale() {
 #endif
 }
 
+std::string ScaledMs(int ms) { return std::to_string(int64_t(ms * TimeScale())); }
+
 int Process::Wait(double timeout_s) {
   const auto deadline = Clock::now() + std::chrono::duration<double>(timeout_s * TimeScale());
   while (Running()) {

@@ -55,6 +55,9 @@ struct CmdResult {
 // normal build, 5 under ASan, 20 under TSan (RMX_TIME_SCALE from tests/CMakeLists.txt), where rmxd runs
 // several times slower; the sanitizer suite checks memory and threads, not speed.
 double TimeScale();
+// A time in milliseconds for a child's command line (rmx-inject's --timeout-ms, --linger-ms), scaled
+// like every deadline here: "8000" in a normal build.
+std::string ScaledMs(int ms);
 
 // Runs a command with a deadline; kills it at the deadline (rc = -1).
 CmdResult RunCommand(const std::vector<std::string>& argv, double timeout_s);

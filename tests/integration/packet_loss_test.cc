@@ -175,7 +175,7 @@ void RunWithLoss(int loss_tenths, int domain) {
   const auto t1 = std::chrono::steady_clock::now();
   CmdResult inj = RunCommand({kIp, "netns", "exec", a.ns, Bin("rmx-inject"), "--dds-config", a.xml, "--domain",
                               std::to_string(domain), "--owner", "big", "--pad-bytes", std::to_string(2 << 20),
-                              "--wait-for", "robot-b", "--timeout-ms", "120000"}, 150);
+                              "--wait-for", "robot-b", "--timeout-ms", ScaledMs(120000)}, 150);
   ASSERT_EQ(inj.rc, 0) << inj.err;
   Json big;
   ASSERT_GE(WaitUntil([&] { Json h = Held(b, domain, "big"); if (h.size() == 1) big = h[0]; return !big.is_null(); }, 60), 0);

@@ -30,7 +30,7 @@ CmdResult Inject(int domain, const std::string& team, const std::string& owner, 
                  const std::vector<std::string>& extra) {
   std::vector<std::string> argv = {Bin("rmx-inject"), "--domain", std::to_string(domain), "--owner", owner,
                                    "--model-version", std::to_string(version), "--wait-for", "robot-b",
-                                   "--readers", "3", "--timeout-ms", "10000"};
+                                   "--readers", "3", "--timeout-ms", ScaledMs(10000)};
   if (!team.empty()) argv.insert(argv.end(), {"--team-dir", team});
   argv.insert(argv.end(), extra.begin(), extra.end());
   return RunCommand(argv, 30);

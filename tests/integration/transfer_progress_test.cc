@@ -33,7 +33,7 @@ TEST(TransferProgress, TransfersShowsPartialProgressThenDone) {
   Process sender({Bin("rmx-inject"), "--domain", std::to_string(kDomain), "--owner", "bench-a", "--learner", "big",
                   "--model-version", "1", "--payload-bytes", std::to_string(kModelBytes), "--chunked",
                   "--budget-bytes-per-s", std::to_string(kBudget), "--linger-ms", "4000", "--wait-for", "robot-b",
-                  "--timeout-ms", "60000"},
+                  "--timeout-ms", ScaledMs(60000)},
                  dir.File("sender.log"));
   const auto t0 = std::chrono::steady_clock::now();
 
@@ -117,8 +117,8 @@ TEST(TransferProgress, StalledThenResumedAfterARestartWithStoredChunksHeld) {
   auto b = StartRmxd(dir, config);
   Process sender({Bin("rmx-inject"), "--domain", std::to_string(kStallDomain), "--owner", "bench-a", "--learner", "big",
                   "--model-version", "1", "--payload-bytes", std::to_string(kModelBytes), "--chunked",
-                  "--budget-bytes-per-s", std::to_string(kBudget), "--linger-ms", "60000", "--wait-for", "robot-b",
-                  "--timeout-ms", "90000"},
+                  "--budget-bytes-per-s", std::to_string(kBudget), "--linger-ms", ScaledMs(60000), "--wait-for", "robot-b",
+                  "--timeout-ms", ScaledMs(90000)},
                  dir.File("sender.log"));
   auto transfers = [&] { return Row(Ctl(kStallDomain, "robot-b", {"transfers"})); };
   ASSERT_GE(WaitUntil([&] {
