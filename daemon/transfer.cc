@@ -38,6 +38,8 @@ void Transfer::Attach(net::Bus* bus) {
   std::lock_guard<std::mutex> lock(mu_);
   server_ = std::move(server);
   fetcher_ = std::move(fetcher);
+  for (auto& m : early_manifests_) fetcher_->OnManifest(std::move(m));
+  early_manifests_.clear();
 }
 
 void Transfer::Detach() {
@@ -59,7 +61,17 @@ Status Transfer::Offer(const core::WireModel& wire) {
 
 void Transfer::OnManifest(net::ManifestMsg&& m) {
   std::lock_guard<std::mutex> lock(mu_);
-  if (fetcher_) fetcher_->OnManifest(std::move(m));
+  if (fetcher_) {
+    fetcher_->OnManifest(std::move(m));
+  } else if (early_manifests_.size() < kMaxEarlyManifests) {
+    // A daemon restarted while a peer offers a model gets its manifest as soon as the bus matches,
+    // which can be before Attach: dropping it here lost the transfer until the next version (found
+    // under TSan, TransferProgress.StalledThenResumed...).
+    early_manifests_.push_back(std::move(m));
+  } else {
+    stats_->Inc("manifests_dropped");
+    stats_->Inc("manifests_dropped/before_attach");
+  }
 }
 
 void Transfer::OnChunkRequest(net::ChunkRequestMsg&& r) {

@@ -10,6 +10,7 @@
 #include <functional>
 #include <memory>
 #include <mutex>
+#include <vector>
 
 #include "core/cbor.h"
 #include "core/config.h"
@@ -36,7 +37,11 @@ class Transfer {
   // Offers an own model chunked; kFailedPrecondition before Attach.
   Status Offer(const core::WireModel& wire);
 
+  // Manifests that arrive before Attach() (the bus delivers from the moment it opens, and a peer's
+  // transient-local manifest is not sent again) are kept, up to kMaxEarlyManifests, and handed to the
+  // fetcher when it starts; beyond that they are counted as manifests_dropped/before_attach.
   void OnManifest(net::ManifestMsg&& m);
+  static constexpr size_t kMaxEarlyManifests = 1024;
   void OnChunkRequest(net::ChunkRequestMsg&& r);
   void OnChunk(net::ChunkMsg&& c);
 
@@ -56,6 +61,7 @@ class Transfer {
   mutable std::mutex mu_;
   std::unique_ptr<sync::ChunkServer> server_;
   std::unique_ptr<sync::ChunkFetcher> fetcher_;
+  std::vector<net::ManifestMsg> early_manifests_;  // received before Attach
 };
 
 }  // namespace rmx::daemon
