@@ -16,11 +16,13 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <iterator>
 #include <limits>
 #include <random>
 #include <set>
 #include <thread>
+#include <vector>
 
 namespace rmx::store {
 namespace {
@@ -762,6 +764,38 @@ struct Fd {
   }
 };
 
+// Forks a child that runs `writer(report_fd)` (it must not return: it writes until killed, reporting
+// uint64 values over the pipe), waits until it first reported (when `wait_ready`) and `delay_ms`
+// more, SIGKILLs it and appends what it reported to `reported`. Fails the test when the child never
+// got ready or exited on its own.
+void RunAndKill(const std::function<void(int)>& writer, bool wait_ready, int delay_ms, unsigned seed,
+                std::vector<uint64_t>* reported) {
+  int fds[2];
+  ASSERT_EQ(pipe(fds), 0) << std::strerror(errno);
+  Fd read_end{fds[0]}, write_end{fds[1]};
+  std::fflush(nullptr);  // the child must not replay our buffered output
+  const pid_t pid = fork();
+  ASSERT_GE(pid, 0) << std::strerror(errno);
+  if (pid == 0) {
+    read_end.Close();
+    writer(write_end.fd);
+    _exit(0);
+  }
+  Child child(pid);
+  write_end.Close();  // so that read() sees EOF once the child is gone
+  if (wait_ready) {
+    pollfd ready{read_end.fd, POLLIN, 0};
+    ASSERT_EQ(poll(&ready, 1, 5000), 1) << "the writer did not open the store within 5 s";
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(delay_ms));
+  const int status = child.Kill();
+  ASSERT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == SIGKILL)
+      << "writer exited on its own with code " << (WIFEXITED(status) ? WEXITSTATUS(status) : -1) << " (seed "
+      << seed << ")";
+  uint64_t value;
+  while (read(read_end.fd, &value, sizeof value) == ssize_t(sizeof value)) reported->push_back(value);
+}
+
 // Received models written in batches of kBatch by PutReceivedModels: the child reports a batch's last
 // version once its one commit returned. Versions are 1, 2, ... in order, kBatch to a batch.
 constexpr uint64_t kBatch = 6;
@@ -798,27 +832,10 @@ TEST_F(StoreTest, ReceivedBatchesSurviveSigkillWholeOrNotAtAll) {
   std::uniform_int_distribution<int> delay_ms(5, 80);
   uint64_t reported = 0;
   for (int kills = 0; kills < kKills && std::chrono::steady_clock::now() < budget; kills++) {
-    int fds[2];
-    ASSERT_EQ(pipe(fds), 0) << std::strerror(errno);
-    Fd read_end{fds[0]}, write_end{fds[1]};
-    std::fflush(nullptr);
-    const pid_t pid = fork();
-    ASSERT_GE(pid, 0) << std::strerror(errno);
-    if (pid == 0) {
-      read_end.Close();
-      RunBatchWriter(Path(), write_end.fd);
-    }
-    Child child(pid);
-    write_end.Close();
-    pollfd ready{read_end.fd, POLLIN, 0};
-    ASSERT_EQ(poll(&ready, 1, 5000), 1) << "the writer did not open the store within 5 s";
-    std::this_thread::sleep_for(std::chrono::milliseconds(delay_ms(rng)));
-    const int status = child.Kill();
-    ASSERT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == SIGKILL)
-        << "writer exited on its own with code " << (WIFEXITED(status) ? WEXITSTATUS(status) : -1) << " (seed "
-        << seed << ")";
-    uint64_t last;
-    while (read(read_end.fd, &last, sizeof last) == ssize_t(sizeof last)) reported = std::max(reported, last);
+    std::vector<uint64_t> got;
+    RunAndKill([&](int fd) { RunBatchWriter(Path(), fd); }, true, delay_ms(rng), seed, &got);
+    ASSERT_FALSE(HasFatalFailure());
+    for (uint64_t last : got) reported = std::max(reported, last);
     auto store = Store::Open(Path());
     ASSERT_TRUE(store.ok()) << store.status().ToString() << " (seed " << seed << ")";
     const uint64_t max = (*store)->MaxVersion("robot-a", "color");
@@ -850,31 +867,12 @@ TEST_F(StoreTest, SurvivesSigkillAtAnyMomentWithoutLosingCommittedRecords) {
   int kills = 0;
 
   for (; kills < kKills && std::chrono::steady_clock::now() < budget; kills++) {
-    int fds[2];
-    ASSERT_EQ(pipe(fds), 0) << std::strerror(errno);
-    Fd read_end{fds[0]}, write_end{fds[1]};
-    std::fflush(nullptr);  // the child must not replay our buffered output
-    const pid_t pid = fork();
-    ASSERT_GE(pid, 0) << std::strerror(errno);
-    if (pid == 0) {
-      read_end.Close();
-      RunWriter(Path(), write_end.fd);
-    }
-    Child child(pid);
-    write_end.Close();  // so that read() sees EOF once the child is gone
     // Most kills should land in the write loop, not in Open(), so wait until the child is ready;
     // every fourth kill does not wait and may hit Open() and its WAL recovery instead.
-    if (kills % 4 != 0) {
-      pollfd ready{read_end.fd, POLLIN, 0};
-      ASSERT_EQ(poll(&ready, 1, 5000), 1) << "the writer did not open the store within 5 s";
-    }
-    std::this_thread::sleep_for(std::chrono::milliseconds(delay_ms(rng)));
-    const int status = child.Kill();
-    ASSERT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == SIGKILL)
-        << "writer exited on its own with code " << (WIFEXITED(status) ? WEXITSTATUS(status) : -1) << " (seed "
-        << seed << ")";
-    uint64_t seq;
-    while (read(read_end.fd, &seq, sizeof seq) == ssize_t(sizeof seq))
+    std::vector<uint64_t> got;
+    RunAndKill([&](int fd) { RunWriter(Path(), fd); }, kills % 4 != 0, delay_ms(rng), seed, &got);
+    ASSERT_FALSE(HasFatalFailure());
+    for (uint64_t seq : got)
       if (seq != 0) reported.insert(seq);  // 0 is the ready mark
 
     auto store = Store::Open(Path());  // must open after every kill, not only the last
