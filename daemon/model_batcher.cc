@@ -37,31 +37,21 @@ std::vector<core::WireModel> ModelBatcher::TakeBatch() {
 }
 
 void ModelBatcher::Drain() {
-  std::vector<core::WireModel> batch;
-  bool more = false;
-  {
-    std::lock_guard<std::mutex> lock(mu_);
-    batch = TakeBatch();
-    more = !queue_.empty();
-    scheduled_ = more;
-  }
-  // The rest in a later task, so commands and other samples get their turn between batches; when the
-  // executor is stopping it takes no task, so the rest is handed over here.
-  if (more && !executor_->Post([this] { Drain(); })) {
-    process_(std::move(batch));
-    for (;;) {
-      {
-        std::lock_guard<std::mutex> lock(mu_);
-        batch = TakeBatch();
-        if (batch.empty()) {
-          scheduled_ = false;
-          return;
-        }
-      }
-      process_(std::move(batch));
+  for (;;) {
+    std::vector<core::WireModel> batch;
+    bool more = false;
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      batch = TakeBatch();
+      more = !queue_.empty();
+      scheduled_ = more;
     }
+    // The rest in a later task, so commands and other samples get their turn between batches; a
+    // stopping executor takes no task, so then the rest is handed over here, batch after batch.
+    const bool later = more && executor_->Post([this] { Drain(); });
+    process_(std::move(batch));
+    if (!more || later) return;
   }
-  process_(std::move(batch));
 }
 
 }  // namespace rmx::daemon

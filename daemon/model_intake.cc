@@ -2,6 +2,8 @@
 // one reassembled chunked model), on the control executor.
 #include <spdlog/spdlog.h>
 
+#include <optional>
+
 #include "daemon.h"
 
 namespace rmx::daemon {
@@ -52,13 +54,12 @@ void Daemon::IntakeModels(const std::vector<core::WireModel>& batch) {
     // A stale or repeated version never replaces what we hold (or what this batch keeps).
     const auto key = std::make_pair(wire.owner, wire.learner);
     const auto in_batch = kept.find(key);
-    if (in_batch != kept.end() && in_batch->second.first == wire.version) {
-      if (in_batch->second.second == wire.checksum) stats_.Inc("models_duplicate");
-      else drop("conflict", "version already held with another checksum");
-      continue;
-    }
-    if (auto same = store_->GetModel(wire.owner, wire.learner, wire.version); same.ok()) {
-      if (same->wire.checksum == wire.checksum) stats_.Inc("models_duplicate");
+    std::optional<std::string> held_checksum;  // of this very version, in the batch or the store
+    if (in_batch != kept.end() && in_batch->second.first == wire.version) held_checksum = in_batch->second.second;
+    else if (auto same = store_->GetModel(wire.owner, wire.learner, wire.version); same.ok())
+      held_checksum = same->wire.checksum;
+    if (held_checksum) {
+      if (*held_checksum == wire.checksum) stats_.Inc("models_duplicate");
       else drop("conflict", "version already held with another checksum");
       continue;
     }

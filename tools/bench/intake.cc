@@ -71,8 +71,9 @@ Status RunIntake(const BenchOptions& o) {
       cbor.push_back(mb / t_cbor * 1e3);
       validate.push_back(mb / t_val * 1e3);
       put.push_back(mb / t_put * 1e3);
-      // What rmxd's intake does with models that queued up: up to 8 received models and 32 MiB (as
-      // rmxd batches), one transaction, not hashed again (PutReceivedModels); MB/s of all of them.
+      // What rmxd's intake does with models that queued up: several received models (here up to 8 and
+      // 32 MiB; rmxd takes up to 64 and 32 MiB), one transaction, not hashed again (PutReceivedModels);
+      // MB/s of all of them.
       const int kBatch = int(std::clamp<size_t>((size_t(32) << 20) / sz.bytes, 1, 8));
       std::vector<core::WireModel> wires;
       std::vector<const core::WireModel*> ptrs;

@@ -42,26 +42,25 @@ int main(int argc, char** argv) {
   // above it, on stderr; stdout gets where the report went.
   tools::Progress progress("chain run", int(sets.size() * arrangements.size()));
   s.progress = &progress;
-  auto say = [&](const std::string& line) { repro::Say(s, line); };
   char buf[256];
   for (const auto& d : sets)
     for (const auto& a : arrangements) {
       progress.Next(d.name + ", " + a.name);
       std::snprintf(buf, sizeof buf, "%s, %s (domain %d)", d.name.c_str(), a.name.c_str(), domain);
-      say(buf);
+      repro::Say(s, buf);
       runs.push_back(repro::RunChain(s, d, a, domain++));
       const auto& r = runs.back();
       if (!r.status.ok()) {
         failed = true;
-        say("repro-chained: " + d.name + " " + a.name + ": " + r.status.ToString());
+        repro::Say(s, "repro-chained: " + d.name + " " + a.name + ": " + r.status.ToString());
         continue;
       }
       for (const auto& h : r.chain) {
         std::snprintf(buf, sizeof buf, "  %s depth %d: accuracy %.3f F1 %.3f", h.robot.c_str(), h.depth, h.accuracy, h.f1);
-        say(buf);
+        repro::Say(s, buf);
       }
       std::snprintf(buf, sizeof buf, "  robot-n (non-co-located): accuracy %.3f F1 %.3f", r.direct.accuracy, r.direct.f1);
-      say(buf);
+      repro::Say(s, buf);
     }
   progress.Finish();
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
