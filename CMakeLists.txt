@@ -14,8 +14,21 @@ option(RMX_BUILD_TESTS "Build the unit and integration tests" ON)
 option(RMX_ASAN "Build everything with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
 option(RMX_TSAN "Build everything with ThreadSanitizer" OFF)
 option(RMX_FUZZ "Build the libFuzzer targets in tests/fuzz (needs clang: CXX=clang++ CC=clang)" OFF)
+# Debug information: "full" (-g, the build type's own) or "lines" (-g1: functions and line tables, as
+# backtraces, perf and sanitizer reports need, without variables). The test scripts use "lines": the
+# compiler spends up to a quarter of a cold build on full debug information (docs/developer-guide.md,
+# "CI time").
+set(RMX_DEBUG_INFO full CACHE STRING "Debug information: full (-g) or lines (-g1)")
+set_property(CACHE RMX_DEBUG_INFO PROPERTY STRINGS full lines)
+if(NOT RMX_DEBUG_INFO MATCHES "^(full|lines)$")
+  message(FATAL_ERROR "RMX_DEBUG_INFO must be full or lines, not '${RMX_DEBUG_INFO}'")
+endif()
 
 add_compile_options(-Wall -Wextra)
+# Options come after the build type's flags on the command line, so these replace its -g.
+if(RMX_DEBUG_INFO STREQUAL "lines")
+  add_compile_options(-g1)
+endif()
 if(RMX_WERROR)
   add_compile_options(-Werror)
 endif()
@@ -31,7 +44,9 @@ if((RMX_ASAN OR RMX_TSAN) AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
   add_compile_options(-Wno-maybe-uninitialized)
 endif()
 if(RMX_ASAN)
-  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  # -O1, as AddressSanitizer's documentation advises: the instrumented code compiles in about half the
+  # time of -O2 (docs/developer-guide.md, "CI time"). It comes after, so replaces, the build type's -O2.
+  add_compile_options(-O1 -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)
 endif()
 if(RMX_TSAN)

@@ -15,7 +15,7 @@ ci=0
 if [ "${1:-}" = --ci ]; then ci=1; shift; fi
 ./scripts/install-deps.sh
 dir=${RMX_ASAN_BUILD_DIR:-build/asan}
-cmake -S . -B "$dir" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DRMX_ASAN=ON -DRMX_WERROR=ON >/dev/null
+cmake -S . -B "$dir" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DRMX_ASAN=ON -DRMX_WERROR=ON -DRMX_DEBUG_INFO=lines >/dev/null
 export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=1:strict_string_checks=1}
 export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1}
 if [ $ci = 0 ]; then

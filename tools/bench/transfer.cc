@@ -1,15 +1,20 @@
 // Model transfer: rmx-inject (robot A) publishes K synthetic property models of one size; rmxd B
-// verifies, validates and stores them. The figure is bytes / (last stored_at on B - first write on A),
-// whole (rmx/Model) and, from 1 MiB, chunked (rmx/ModelManifest + rmx/Chunk, distinct content so
-// nothing is reused), next to ddsperf's throughput for the same sample size and Cyclone config, measured in the same run.
+// verifies, validates and stores them. Two figures per burst: the whole burst, bytes / (last stored_at
+// on B - first write on A), and its sustained rate, the same after the first fifth of the models was
+// committed (rates.h; ddsperf's figure also leaves out its start). Whole (rmx/Model) and, from 1 MiB,
+// chunked (rmx/ModelManifest + rmx/Chunk, distinct content so nothing is reused), next to ddsperf's
+// throughput for the same sample size and Cyclone config, measured in the same run. The sender's own
+// write rate (rmx-inject's writes, before acks) is printed too: it tells a slow sender from a slow receiver.
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <optional>
 #include <nlohmann/json.hpp>
 
 #include "bench/bench.h"
 #include "bench/child.h"
 #include "bench/ddsperf.h"
+#include "bench/rates.h"
 #include "common/team.h"
 
 namespace rmx::bench {
@@ -20,8 +25,14 @@ struct Size {
   size_t bytes;
 };
 
-// One burst: returns MB/s.
-Result<double> RmxBurst(const BenchOptions& o, tools::Team& team, const std::string& robot, const std::string& learner,
+struct Burst {
+  double mbs = 0;                    // whole burst: first write on A to last commit on B
+  std::optional<double> sustained;   // after the warm-up (nullopt: too few commit batches to tell)
+  double write_mbs = 0;              // A's writes alone
+};
+
+// One burst of `count` models of `bytes` each.
+Result<Burst> RmxBurst(const BenchOptions& o, tools::Team& team, const std::string& robot, const std::string& learner,
                         size_t bytes, int count, bool chunked) {
   const std::string cfg = CycloneConfigPath(o);
   std::vector<std::string> argv = {tools::BinDir() + "/rmx-inject", "--domain", std::to_string(o.domain), "--owner",
@@ -46,17 +57,20 @@ Result<double> RmxBurst(const BenchOptions& o, tools::Team& team, const std::str
   // Wait until B holds all of them (its counter), then read when each was committed.
   int stored = 0;
   double end_ms = 0;
+  std::vector<double> committed;
   RMX_RETURN_IF_ERROR(team.WaitUntil(
       [&] {
         auto r = team.Call(robot, "models", {{"peer", "bench-a"}}, std::chrono::milliseconds(30000));
         if (!r.ok()) return false;
         stored = 0;
         end_ms = 0;
+        committed.clear();
         for (const auto& m : (*r)["models"]) {
           const std::string l = m["learner"];
           if (l.rfind(learner, 0) != 0) continue;
           stored++;
-          end_ms = std::max(end_ms, m["stored_at_ms"].get<double>());
+          committed.push_back(m["stored_at_ms"].get<double>());
+          end_ms = std::max(end_ms, committed.back());
         }
         return stored == count;
       },
@@ -64,7 +78,13 @@ Result<double> RmxBurst(const BenchOptions& o, tools::Team& team, const std::str
   if (end_ms < start_ms) return Status::Internal("models were stored before they were sent (a stale store?)");
   // stored_at_ms has millisecond resolution: never report a burst shorter than one millisecond.
   const double ms = std::max(1.0, end_ms - start_ms);
-  return sent / (ms / 1000.0) / 1e6;
+  Burst b;
+  b.mbs = sent / (ms / 1000.0) / 1e6;
+  if (auto per_ms = SustainedBytesPerMs(committed, sent / count)) b.sustained = *per_ms * 1000.0 / 1e6;
+  // A chunked burst only offers its models; there are no writes of whole samples to time.
+  if (!chunked && t.contains("written_us"))
+    b.write_mbs = sent / std::max(1.0, t["written_us"].get<double>() - t["start_us"].get<double>());
+  return b;
 }
 
 }  // namespace
@@ -77,7 +97,9 @@ Status RunTransfer(const BenchOptions& o) {
     sizes.erase(std::remove_if(sizes.begin(), sizes.end(),
                                [&](const Size& s) { return std::find(o.sizes.begin(), o.sizes.end(), s.name) == o.sizes.end(); }),
                 sizes.end());
-  const size_t burst_bytes = o.smoke ? (4 << 20) : (32 << 20);  // small models go in bursts
+  // Models up to 16 MB go in bursts of 128 MB: long enough (over a second here) for a sustained rate
+  // from many commit batches; larger ones are a burst of one.
+  const size_t burst_bytes = o.smoke ? (4 << 20) : (128 << 20);
   // A store left by an earlier run in the same workdir would already hold the models: start empty.
   std::error_code ec;
   std::filesystem::remove_all(o.workdir + "/transfer", ec);
@@ -93,28 +115,38 @@ Status RunTransfer(const BenchOptions& o) {
     core::Json cfg = {{"robot_id", robot}, {"merge", {{"policy", "off"}}}, {"log_level", "warn"}};
     if (!o.dds_config.empty()) cfg["dds_config"] = o.dds_config;
     RMX_RETURN_IF_ERROR(team->Start(cfg));
-    std::vector<double> rmx, dds, ratio, chunked, chunked_ratio;
+    std::vector<double> rmx, dds, ratio, chunked, chunked_ratio, sustained, sustained_ratio, writes;
     const bool try_chunked = sz.bytes >= (1 << 20);  // rmxd's default transfer.chunked_min_bytes
     for (int r = 0; r < o.repeats; r++) {
       progress.Next(std::string(sz.name) + ", repeat " + std::to_string(r + 1) + "/" + std::to_string(o.repeats));
-      auto mbs = RmxBurst(o, *team, robot, "r" + std::to_string(r) + "-", sz.bytes, count, false);
-      if (!mbs.ok()) return mbs.status().Annotate(std::string("rmx transfer ") + sz.name);
+      auto whole = RmxBurst(o, *team, robot, "r" + std::to_string(r) + "-", sz.bytes, count, false);
+      if (!whole.ok()) return whole.status().Annotate(std::string("rmx transfer ") + sz.name);
       if (try_chunked) {
         auto c = RmxBurst(o, *team, robot, "c" + std::to_string(r) + "-", sz.bytes, count, true);
         if (!c.ok()) return c.status().Annotate(std::string("rmx chunked transfer ") + sz.name);
-        chunked.push_back(*c);
+        chunked.push_back(c->mbs);
       }
       auto d = DdsperfThroughput(o, sz.bytes, o.smoke ? 2 : (sz.bytes >= (size_t(64) << 20) ? 8 : 4));
       if (!d.ok()) return d.status().Annotate(std::string("ddsperf ") + sz.name);
-      rmx.push_back(*mbs);
+      rmx.push_back(whole->mbs);
+      writes.push_back(whole->write_mbs);
       dds.push_back(*d);
-      ratio.push_back(*mbs / *d);
+      ratio.push_back(whole->mbs / *d);
+      if (whole->sustained) {
+        sustained.push_back(*whole->sustained);
+        sustained_ratio.push_back(*whole->sustained / *d);
+      }
       if (try_chunked) chunked_ratio.push_back(chunked.back() / *d);
     }
     RMX_RETURN_IF_ERROR(team->Stop(robot));
     Report(so, "transfer", std::string("rmx ") + sz.name + " x" + std::to_string(count), Summarize(rmx), "MB/s");
     Report(so, "transfer", std::string("ddsperf ") + sz.name, Summarize(dds), "MB/s");
     Report(so, "transfer", std::string("ratio ") + sz.name, Summarize(ratio), "rmx/ddsperf");
+    if (!sustained.empty()) {
+      Report(so, "transfer", std::string("rmx sustained ") + sz.name, Summarize(sustained), "MB/s");
+      Report(so, "transfer", std::string("ratio sustained ") + sz.name, Summarize(sustained_ratio), "rmx/ddsperf");
+    }
+    Report(so, "transfer", std::string("rmx-inject writes ") + sz.name, Summarize(writes), "MB/s");
     if (try_chunked) {
       Report(so, "transfer", std::string("rmx chunked ") + sz.name + " x" + std::to_string(count), Summarize(chunked), "MB/s");
       Report(so, "transfer", std::string("ratio chunked ") + sz.name, Summarize(chunked_ratio), "rmx/ddsperf");
