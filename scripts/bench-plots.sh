@@ -10,7 +10,7 @@ size_mb() { case $1 in 64KB) echo 0.0625;; 1MB) echo 1;; 16MB) echo 16;; 64MB) e
 : > "$out/transfer.dat"
 for s in 64KB 1MB 16MB 64MB 128MB; do
   row() { awk -F, -v n="$1" '$2 ~ "^"n"( x[0-9]+)?$" {print $3, $4, $5; f=1} END {if (!f) print "? ? ?"}' "$csv"; }
-  echo "$(size_mb $s) $(row "rmx $s") $(row "rmx chunked $s") $(row "ddsperf $s")" >> "$out/transfer.dat"
+  echo "$(size_mb $s) $(row "rmx $s") $(row "rmx chunked $s") $(row "ddsperf $s") $(row "rmx sustained $s")" >> "$out/transfer.dat"
 done
 awk -F, '$1 == "discovery" && $2 ~ /^discovery / {split($2, w, " "); print w[2], $3, $4, $5}' "$csv" > "$out/discovery.dat"
 awk -F, '$1 == "discovery" && $2 ~ /^SIGKILL/ {gsub(/[^0-9]/, "", $2); print $2, $3, $4, $5}' "$csv" > "$out/sigkill.dat"
@@ -24,7 +24,8 @@ set ylabel 'MB/s (median, min-max)'
 set key outside right
 plot '$out/transfer.dat' using 1:3:2:4 with yerrorlines title 'rmx whole (rmx/Model)', \
      '' using 1:6:5:7 with yerrorlines title 'rmx chunked', \
-     '' using 1:9:8:10 with yerrorlines title 'ddsperf'
+     '' using 1:9:8:10 with yerrorlines title 'ddsperf', \
+     '' using 1:12:11:13 with yerrorlines title 'rmx whole, sustained'
 GP
 cat > "$out/discovery.gp" <<GP
 set terminal pngcairo size 600,400
