@@ -55,26 +55,20 @@ Result<Burst> RmxBurst(const BenchOptions& o, tools::Team& team, const std::stri
   const double start_ms = t["start_us"].get<double>() / 1000.0;
   const double sent = t["bytes"].get<double>();
   // Wait until B holds all of them (its counter), then read when each was committed.
-  int stored = 0;
-  double end_ms = 0;
   std::vector<double> committed;
   RMX_RETURN_IF_ERROR(team.WaitUntil(
       [&] {
         auto r = team.Call(robot, "models", {{"peer", "bench-a"}}, std::chrono::milliseconds(30000));
         if (!r.ok()) return false;
-        stored = 0;
-        end_ms = 0;
         committed.clear();
         for (const auto& m : (*r)["models"]) {
           const std::string l = m["learner"];
-          if (l.rfind(learner, 0) != 0) continue;
-          stored++;
-          committed.push_back(m["stored_at_ms"].get<double>());
-          end_ms = std::max(end_ms, committed.back());
+          if (l.rfind(learner, 0) == 0) committed.push_back(m["stored_at_ms"].get<double>());
         }
-        return stored == count;
+        return int(committed.size()) == count;
       },
       std::chrono::minutes(3), std::to_string(count) + " models on " + robot));
+  const double end_ms = *std::max_element(committed.begin(), committed.end());
   if (end_ms < start_ms) return Status::Internal("models were stored before they were sent (a stale store?)");
   // stored_at_ms has millisecond resolution: never report a burst shorter than one millisecond.
   const double ms = std::max(1.0, end_ms - start_ms);
