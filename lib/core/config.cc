@@ -43,7 +43,7 @@ N BuildSchema() {
       {"robot_id", N::String("Robot id, unique in the DDS domain.").Required().Pattern("[A-Za-z0-9_.-]{1,64}")},
       {"domain", N::Int("DDS domain id.", 0, 232).Default("0")},
       {"dds_config", N::String("Cyclone DDS XML file or URI. Empty: CYCLONEDDS_URI, else the built-in loopback config.").Default("\"\"")},
-      {"store", N::String("SQLite store file (created if missing).").Default("rmx-<robot_id>.db")},
+      {"store", N::String("SQLite store file (created if missing); large model payloads and chunks go to files in the directory <store>.blobs beside it.").Default("rmx-<robot_id>.db")},
       {"log_level", N::String("Log level.").Choices({"trace", "debug", "info", "warn", "error"}).Default("info")},
       {"liveliness_lease_ms", N::Int("Liveliness lease of the Announce writer: a crashed robot is shown not alive within it.", 100, 600000).Default("2000")},
       {"domains", N::Map("Sensor domains: name -> ordered dimension names.", N::Array("dimension names", N::String("dimension"))).Default("{}")},

@@ -10,6 +10,7 @@
 #include <utility>
 
 #include "core/cbor.h"
+#include "store/blob_dir.h"
 #include "store/checkpointer.h"
 
 namespace rmx::store {
@@ -19,8 +20,13 @@ namespace {
 // instead of silently gaining our tables. user_version is the schema version for future migrations.
 constexpr int32_t kApplicationId = 0x726d7831;
 // 1: models, datasets, peers, mappings, meta, contexts. 2: + certainties (opening a version-1 store
-// adds the table; nothing else changes).
-constexpr int kSchemaVersion = 2;
+// adds the table; nothing else changes). 3: + models.file_bytes (a version-1 or -2 store gains the
+// column, NULL in every row it holds: their payloads stay where they are), + chunks.file_bytes likewise
+// (chunks came during schema 2 without a bump: a version-2 store may lack the table, and gains it).
+constexpr int kSchemaVersion = 3;
+// Payloads of this size or more go to a file of their own in the blob directory (blob_dir.h) instead
+// of into SQLite, where WAL and checkpoint write every byte twice and read it back once.
+constexpr uint64_t kFilePayloadBytes = 32 * 1024;
 constexpr int kBusyTimeoutMs = 5000;
 
 constexpr const char* kSchema = R"sql(
@@ -29,6 +35,7 @@ CREATE TABLE IF NOT EXISTS models(
   kind TEXT NOT NULL, schema INTEGER NOT NULL, checksum TEXT NOT NULL,
   meta BLOB NOT NULL, payload BLOB NOT NULL,
   own INTEGER NOT NULL, status TEXT NOT NULL, stored_at_ms INTEGER NOT NULL,
+  file_bytes INTEGER,
   PRIMARY KEY(owner, learner, version));
 CREATE TABLE IF NOT EXISTS dataset_features(name TEXT PRIMARY KEY, features TEXT NOT NULL);
 CREATE TABLE IF NOT EXISTS datasets(
@@ -51,20 +58,22 @@ CREATE TABLE IF NOT EXISTS certainties(
   stamp_ms INTEGER NOT NULL, prediction REAL NOT NULL, certainty REAL NOT NULL,
   PRIMARY KEY(robot, learner, context_id));
 CREATE INDEX IF NOT EXISTS certainties_by_seq ON certainties(robot, seq);
-CREATE TABLE IF NOT EXISTS chunks(digest TEXT PRIMARY KEY, data BLOB NOT NULL, stored_at_ms INTEGER NOT NULL);
+CREATE TABLE IF NOT EXISTS chunks(digest TEXT PRIMARY KEY, data BLOB NOT NULL, stored_at_ms INTEGER NOT NULL,
+  file_bytes INTEGER);
 )sql";
-constexpr const char* kChunksTable =
-    "CREATE TABLE IF NOT EXISTS chunks(digest TEXT PRIMARY KEY, data BLOB NOT NULL, stored_at_ms INTEGER NOT NULL)";
 // Every table and the schema version that introduced it.
 struct Table {
   const char* name;
   int since;
 };
-constexpr Table kTables[] = {{"models", 1},   {"dataset_features", 1}, {"datasets", 1},   {"peers", 1},
-                             {"mappings", 1}, {"meta", 1},             {"contexts", 1},   {"certainties", 2}};
+constexpr Table kTables[] = {{"models", 1},   {"dataset_features", 1}, {"datasets", 1},      {"peers", 1},
+                             {"mappings", 1}, {"meta", 1},             {"contexts", 1},      {"certainties", 2},
+                             {"chunks", 3}};
 
+// file_bytes: NULL when the payload is in the row, else the length of the blob file named by the
+// checksum, which holds it (the row's payload is then empty).
 constexpr const char* kModelColumns =
-    "owner, learner, kind, version, schema, checksum, meta, payload, own, status, stored_at_ms";
+    "owner, learner, kind, version, schema, checksum, meta, payload, own, status, stored_at_ms, file_bytes";
 
 // SQLITE_NOTADB / SQLITE_CORRUPT mean the bytes on disk are bad, everything else is an I/O problem.
 Status SqlError(sqlite3* db, const std::string& what) {
@@ -173,6 +182,10 @@ class Stmt {
     if (stmt_) Check(sqlite3_bind_int64(stmt_, i, v));
   }
   void BindOne(int i, uint64_t v) { BindOne(i, int64_t(v)); }
+  void BindOne(int i, const std::optional<int64_t>& v) {
+    if (!v) Check(stmt_ ? sqlite3_bind_null(stmt_, i) : SQLITE_OK);
+    else BindOne(i, *v);
+  }
   void BindOne(int i, uint32_t v) { BindOne(i, int64_t(v)); }
   void BindOne(int i, bool v) { BindOne(i, int64_t(v)); }
   void BindOne(int i, double v) { Check(sqlite3_bind_double(stmt_, i, v)); }
@@ -269,14 +282,18 @@ Status Prepare(sqlite3* db) {
     if (!row || st.Text(0) != "wal") return Status::Io("cannot switch the store to WAL mode");
   }
   RMX_RETURN_IF_ERROR(Exec(db, "PRAGMA synchronous = FULL; PRAGMA foreign_keys = ON"));
-  // Chunks of large models (chunked transfer) came without a schema bump: a current store written
-  // before them gains the empty table. Never in a fresh file outside the transaction below: a crash
-  // between the two would leave a file that is neither empty nor stamped as ours.
-  if (version == kSchemaVersion) return Exec(db, kChunksTable);
+  if (version == kSchemaVersion) return Status::Ok();
   // A fresh file gets every table; an older store the ones added since (kSchema only creates what
-  // is missing), in one transaction with the stamp.
-  return InTransaction(db, [&] {
+  // is missing) and the columns, in one transaction with the stamp. Never in a fresh file outside
+  // one: a crash in between would leave a file that is neither empty nor stamped as ours.
+  return InTransaction(db, [&]() -> Status {
     RMX_RETURN_IF_ERROR(Exec(db, kSchema));
+    for (const char* table : {"models", "chunks"}) {
+      Stmt has(db, "SELECT count(*) FROM pragma_table_info(?1) WHERE name = 'file_bytes'");
+      RMX_ASSIGN_OR_RETURN(int64_t n, has.Bind(table).Scalar());
+      if (n == 0)
+        RMX_RETURN_IF_ERROR(Exec(db, (std::string("ALTER TABLE ") + table + " ADD COLUMN file_bytes INTEGER").c_str()));
+    }
     // Pragmas cannot take bound parameters; these are compile-time constants.
     const std::string stamp = "PRAGMA application_id = " + std::to_string(kApplicationId) +
                               "; PRAGMA user_version = " + std::to_string(kSchemaVersion);
@@ -284,8 +301,9 @@ Status Prepare(sqlite3* db) {
   });
 }
 
-// Reads a row selected with kModelColumns.
-StoredModel ReadModel(const Stmt& st) {
+// Reads a row selected with kModelColumns, and the blob file that holds its payload when there is one
+// (`blobs` null: never, the payload stays empty).
+Result<StoredModel> ReadModel(const Stmt& st, const BlobDir* blobs) {
   StoredModel m;
   m.wire.owner = st.Text(0);
   m.wire.learner = st.Text(1);
@@ -298,16 +316,29 @@ StoredModel ReadModel(const Stmt& st) {
   m.own = st.Int(8) != 0;
   m.status = st.Text(9);
   m.stored_at_ms = st.Int(10);
+  if (!st.IsNull(11) && blobs) {
+    auto payload = blobs->Read(m.wire.checksum, uint64_t(st.Int(11)));
+    if (!payload.ok()) {
+      const std::string id = core::ModelId(m.wire.owner, m.wire.learner, m.wire.version);
+      // The row is there, so a missing file is damage, not absence.
+      if (payload.status().code() == Code::kNotFound) return Status::Corrupt(id + ": " + payload.status().message());
+      return payload.status().Annotate(id);
+    }
+    m.wire.payload = std::move(payload).value();
+  }
   m.byte_size = m.wire.ByteSize();
   return m;
 }
 
-Result<std::vector<StoredModel>> ReadModels(Stmt& st) {
+// Every row; one whose blob file is missing or damaged is logged and left out, not the others.
+Result<std::vector<StoredModel>> ReadModels(Stmt& st, const BlobDir& blobs) {
   std::vector<StoredModel> out;
   for (;;) {
     RMX_ASSIGN_OR_RETURN(bool row, st.Step());
     if (!row) return out;
-    out.push_back(ReadModel(st));
+    auto m = ReadModel(st, &blobs);
+    if (m.ok()) out.push_back(std::move(m).value());
+    else spdlog::error("store: {}", m.status().ToString());
   }
 }
 
@@ -416,6 +447,83 @@ Result<std::vector<core::Mapping>> ReadMappings(Stmt& st) {
   }
 }
 
+constexpr const char* kExistingModel =
+    "SELECT checksum, file_bytes FROM models WHERE owner = ?1 AND learner = ?2 AND version = ?3";
+constexpr const char* kInsertModel =
+    "INSERT INTO models(owner, learner, kind, version, schema, checksum, meta, payload, own, status, stored_at_ms, "
+    "file_bytes) VALUES(?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12)";
+
+// Stores one model whose version the caller found free: a large payload first into its blob file
+// (fsynced when `sync`: the commit that follows must not refer to a file a power loss can take), then
+// the row. `written` collects the files created, to be removed should the transaction roll back.
+Status InsertModel(Stmt& insert, const BlobDir& blobs, const core::WireModel& w, bool own, const std::string& status,
+                   bool sync, std::vector<std::string>* written) {
+  static const core::Bytes kEmpty;
+  std::optional<int64_t> file_bytes;
+  if (w.payload.size() >= kFilePayloadBytes) {
+    RMX_RETURN_IF_ERROR(blobs.Write(w.checksum, w.payload, sync));
+    written->push_back(w.checksum);
+    file_bytes = int64_t(w.payload.size());
+  }
+  return insert.Reset()
+      .Bind(w.owner, w.learner, w.kind, w.version, w.schema, w.checksum, BlobRef{w.meta},
+            BlobRef{file_bytes ? kEmpty : w.payload}, own, status, NowMs(), file_bytes)
+      .Run();
+}
+
+// `existing` found this very envelope stored. When its payload file is gone or short (a power loss
+// after a commit that did not fsync: docs/operator-guide.md), the copy in hand writes it again.
+Status RepairFile(const Stmt& existing, const BlobDir& blobs, const core::WireModel& w, bool sync) {
+  if (existing.IsNull(1) || blobs.Holds(w.checksum, uint64_t(existing.Int(1)))) return Status::Ok();
+  if (uint64_t(existing.Int(1)) != w.payload.size())
+    return Status::Corrupt(core::ModelId(w.owner, w.learner, w.version) + ": stored payload length differs");
+  spdlog::warn("store: {}: payload file was missing or short; written again",
+               core::ModelId(w.owner, w.learner, w.version));
+  return blobs.Write(w.checksum, w.payload, sync);
+}
+
+// Runs a transaction that may create blob files (InsertModel); when it fails, those are removed.
+Status WithFiles(sqlite3* db, const BlobDir& blobs, Durability d,
+                 const std::function<Status(std::vector<std::string>* written)>& body) {
+  std::vector<std::string> written;
+  Status s = InTransaction(db, [&] { return body(&written); }, d);
+  if (!s.ok())
+    for (const std::string& name : written) (void)blobs.Remove(name);
+  return s;
+}
+
+// Removes what no committed row refers to: blob files whose transaction did not commit (a crash
+// between the file and the COMMIT, or a prune cut short before its files were removed) and "*.tmp"
+// files of writes cut short. `used` selects a row by the file's name (?1). Under the write lock, like
+// every write that creates files, so that a second process on the same store never loses a file it
+// is about to commit.
+Status SweepBlobs(sqlite3* db, const BlobDir& blobs, const char* used_sql) {
+  return InTransaction(db, [&]() -> Status {
+    std::vector<std::string> names, others;
+    RMX_RETURN_IF_ERROR(blobs.List(&names, &others));
+    Stmt used(db, used_sql);
+    long removed = 0;
+    for (const std::string& name : names) {
+      RMX_ASSIGN_OR_RETURN(bool found, used.Reset().Bind(name).Step());
+      if (found) continue;
+      RMX_RETURN_IF_ERROR(blobs.Remove(name));
+      removed++;
+    }
+    for (const std::string& entry : others) {
+      const bool tmp = entry.size() > 4 && entry.compare(entry.size() - 4, 4, ".tmp") == 0 &&
+                       BlobDir::ValidName(entry.substr(0, entry.size() - 4));
+      if (!tmp) {
+        spdlog::warn("store: {}/{} is not a blob file of this store; left as it is", blobs.dir(), entry);
+        continue;
+      }
+      RMX_RETURN_IF_ERROR(blobs.RemoveOther(entry));
+      removed++;
+    }
+    if (removed > 0) spdlog::info("store: removed {} unused blob files from {}", removed, blobs.dir());
+    return Status::Ok();
+  }, Durability::kCrashSafe);
+}
+
 }  // namespace
 
 Result<std::unique_ptr<Store>> Store::Open(const std::string& path) {
@@ -427,7 +535,20 @@ Result<std::unique_ptr<Store>> Store::Open(const std::string& path) {
   Status s = !db ? Status::Io("cannot allocate a SQLite handle") : rc != SQLITE_OK ? SqlError(db.get(), "open")
                                                                                   : Prepare(db.get());
   if (!s.ok()) return s.Annotate("open store " + path);
-  std::unique_ptr<Store> store(new Store(db.release(), path));
+  auto root = BlobDir::Open(path + ".blobs");  // only the parent of the two below: it holds no blobs
+  if (!root.ok()) return root.status().Annotate("open store " + path);
+  auto models = BlobDir::Open(root->dir() + "/models");
+  if (!models.ok()) return models.status().Annotate("open store " + path);
+  auto chunks = BlobDir::Open(root->dir() + "/chunks");
+  if (!chunks.ok()) return chunks.status().Annotate("open store " + path);
+  // What the sweep cannot remove only takes disk space: the store opens anyway.
+  for (const auto& [dir, used] :
+       {std::pair{&*models, "SELECT 1 FROM models WHERE checksum = ?1 AND file_bytes IS NOT NULL"},
+        std::pair{&*chunks, "SELECT 1 FROM chunks WHERE digest = ?1 AND file_bytes IS NOT NULL"}})
+    if (Status swept = SweepBlobs(db.get(), *dir, used); !swept.ok())
+      spdlog::warn("store {}: unused blob files left: {}", path, swept.ToString());
+  std::unique_ptr<Store> store(new Store(db.release(), path, std::make_unique<BlobDir>(std::move(models).value()),
+                                         std::make_unique<BlobDir>(std::move(chunks).value())));
   // SQLite's default threshold (1000 pages). Without the thread, SQLite checkpoints in COMMIT as before.
   auto checkpointer = Checkpointer::Start(path, store->db_, 1000);
   if (checkpointer.ok()) store->checkpointer_ = std::move(checkpointer).value();
@@ -435,7 +556,8 @@ Result<std::unique_ptr<Store>> Store::Open(const std::string& path) {
   return store;
 }
 
-Store::Store(sqlite3* db, std::string path) : db_(db), path_(std::move(path)) {}
+Store::Store(sqlite3* db, std::string path, std::unique_ptr<BlobDir> model_files, std::unique_ptr<BlobDir> chunk_files)
+    : db_(db), path_(std::move(path)), model_files_(std::move(model_files)), chunk_files_(std::move(chunk_files)) {}
 
 Store::~Store() {
   checkpointer_.reset();  // first: closing the last connection then checkpoints and removes the WAL
@@ -449,31 +571,29 @@ Status Store::PutModel(const core::WireModel& wire, bool own, const std::string&
   // Storing bytes that do not match their checksum would let a damaged copy block the real one.
   if (core::ComputeChecksum(wire) != wire.checksum) return Status::Corrupt(id + ": checksum mismatch");
   std::lock_guard<std::mutex> lock(mu_);
-  return InTransaction(db_, [&]() -> Status {
-    Stmt existing(db_, "SELECT checksum FROM models WHERE owner = ?1 AND learner = ?2 AND version = ?3");
+  const Durability d = own ? Durability::kDurable : Durability::kCrashSafe;
+  const bool sync = d == Durability::kDurable;
+  return WithFiles(db_, *model_files_, d, [&](std::vector<std::string>* written) -> Status {
+    Stmt existing(db_, kExistingModel);
     RMX_ASSIGN_OR_RETURN(bool found, existing.Bind(wire.owner, wire.learner, wire.version).Step());
     if (found) {
-      if (existing.Text(0) == wire.checksum) return Status::Ok();
+      if (existing.Text(0) == wire.checksum) return RepairFile(existing, *model_files_, wire, sync);
       return Status::AlreadyExists(id + " is already stored with another checksum");
     }
-    Stmt insert(db_, "INSERT INTO models(owner, learner, kind, version, schema, checksum, meta, payload, own, "
-                     "status, stored_at_ms) VALUES(?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11)");
-    return insert
-        .Bind(wire.owner, wire.learner, wire.kind, wire.version, wire.schema, wire.checksum, BlobRef{wire.meta},
-              BlobRef{wire.payload}, own, status, NowMs())
-        .Run();
-  }, own ? Durability::kDurable : Durability::kCrashSafe).Annotate("put model");
+    Stmt insert(db_, kInsertModel);
+    return InsertModel(insert, *model_files_, wire, own, status, sync, written);
+  }).Annotate("put model");
 }
 
 Status Store::PutReceivedModels(const std::vector<const core::WireModel*>& wires, std::vector<Status>* results) {
   results->assign(wires.size(), Status::Ok());
   if (wires.empty()) return Status::Ok();
   std::lock_guard<std::mutex> lock(mu_);
-  Status s = InTransaction(db_, [&]() -> Status {
+  static const std::string kReceived = "received";
+  Status s = WithFiles(db_, *model_files_, Durability::kCrashSafe, [&](std::vector<std::string>* written) -> Status {
     // Prepared once for the batch; what one model finds in the table includes the ones before it.
-    Stmt existing(db_, "SELECT checksum FROM models WHERE owner = ?1 AND learner = ?2 AND version = ?3");
-    Stmt insert(db_, "INSERT INTO models(owner, learner, kind, version, schema, checksum, meta, payload, own, "
-                     "status, stored_at_ms) VALUES(?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, 0, 'received', ?9)");
+    Stmt existing(db_, kExistingModel);
+    Stmt insert(db_, kInsertModel);
     for (size_t i = 0; i < wires.size(); i++) {
       const core::WireModel& w = *wires[i];
       RMX_ASSIGN_OR_RETURN(bool found, existing.Reset().Bind(w.owner, w.learner, w.version).Step());
@@ -481,15 +601,13 @@ Status Store::PutReceivedModels(const std::vector<const core::WireModel*>& wires
         if (existing.Text(0) != w.checksum)
           (*results)[i] = Status::AlreadyExists(core::ModelId(w.owner, w.learner, w.version) +
                                                 " is already stored with another checksum");
+        else (*results)[i] = RepairFile(existing, *model_files_, w, false);
         continue;
       }
-      RMX_RETURN_IF_ERROR(insert.Reset()
-                              .Bind(w.owner, w.learner, w.kind, w.version, w.schema, w.checksum, BlobRef{w.meta},
-                                    BlobRef{w.payload}, NowMs())
-                              .Run());
+      RMX_RETURN_IF_ERROR(InsertModel(insert, *model_files_, w, false, kReceived, false, written));
     }
     return Status::Ok();
-  }, Durability::kCrashSafe).Annotate("put " + std::to_string(wires.size()) + " received models");
+  }).Annotate("put " + std::to_string(wires.size()) + " received models");
   if (!s.ok()) results->assign(wires.size(), s);
   return s;
 }
@@ -511,7 +629,7 @@ Result<StoredModel> Store::LatestModel(const std::string& owner, const std::stri
                 " FROM models WHERE owner = ?1 AND learner = ?2 ORDER BY version DESC LIMIT 1").c_str());
   RMX_ASSIGN_OR_RETURN(bool found, st.Bind(owner, learner).Step());
   if (!found) return Status::NotFound("no model " + owner + "/" + learner + " is stored");
-  return ReadModel(st);
+  return ReadModel(st, model_files_.get());
 }
 
 Result<StoredModel> Store::GetModel(const std::string& owner, const std::string& learner, uint64_t version) const {
@@ -520,7 +638,7 @@ Result<StoredModel> Store::GetModel(const std::string& owner, const std::string&
                 " FROM models WHERE owner = ?1 AND learner = ?2 AND version = ?3").c_str());
   RMX_ASSIGN_OR_RETURN(bool found, st.Bind(owner, learner, version).Step());
   if (!found) return Status::NotFound(core::ModelId(owner, learner, version) + " is not stored");
-  return ReadModel(st);
+  return ReadModel(st, model_files_.get());
 }
 
 uint64_t Store::MaxVersion(const std::string& owner, const std::string& learner) const {
@@ -533,11 +651,11 @@ std::vector<StoredModel> Store::LatestModels(const std::string& owner) const {
   std::lock_guard<std::mutex> lock(mu_);
   Stmt st(db_,
           "SELECT m.owner, m.learner, m.kind, m.version, m.schema, m.checksum, m.meta, m.payload, m.own, m.status, "
-          "m.stored_at_ms FROM models m JOIN (SELECT owner, learner, max(version) AS version FROM models "
+          "m.stored_at_ms, m.file_bytes FROM models m JOIN (SELECT owner, learner, max(version) AS version FROM models "
           "WHERE ?1 = '' OR owner = ?1 GROUP BY owner, learner) l "
           "ON m.owner = l.owner AND m.learner = l.learner AND m.version = l.version ORDER BY m.owner, m.learner");
   st.Bind(owner);
-  return OrLog(ReadModels(st), "latest models");
+  return OrLog(ReadModels(st, *model_files_), "latest models");
 }
 
 std::vector<StoredModel> Store::LatestModelSummaries(const std::string& owner) const {
@@ -545,8 +663,9 @@ std::vector<StoredModel> Store::LatestModelSummaries(const std::string& owner) c
   // As LatestModels, without reading the blobs: listing 64 MB models must not load them.
   Stmt st(db_,
           "SELECT m.owner, m.learner, m.kind, m.version, m.schema, m.checksum, x'', x'', m.own, m.status, "
-          "m.stored_at_ms, length(m.meta) + length(m.payload) FROM models m JOIN (SELECT owner, learner, "
-          "max(version) AS version FROM models WHERE ?1 = '' OR owner = ?1 GROUP BY owner, learner) l "
+          "m.stored_at_ms, NULL, length(m.meta) + coalesce(m.file_bytes, length(m.payload)) FROM models m "
+          "JOIN (SELECT owner, learner, max(version) AS version FROM models WHERE ?1 = '' OR owner = ?1 "
+          "GROUP BY owner, learner) l "
           "ON m.owner = l.owner AND m.learner = l.learner AND m.version = l.version ORDER BY m.owner, m.learner");
   st.Bind(owner);
   std::vector<StoredModel> out;
@@ -557,9 +676,10 @@ std::vector<StoredModel> Store::LatestModelSummaries(const std::string& owner) c
       break;
     }
     if (!*row) break;
-    StoredModel m = ReadModel(st);
-    m.byte_size = uint64_t(st.Int(11));
-    out.push_back(std::move(m));
+    auto m = ReadModel(st, nullptr);  // file_bytes is NULL here: no file is read
+    if (!m.ok()) continue;
+    m->byte_size = uint64_t(st.Int(12));
+    out.push_back(std::move(m).value());
   }
   return out;
 }
@@ -569,7 +689,7 @@ std::vector<StoredModel> Store::ModelHistory(const std::string& owner, const std
   Stmt st(db_, (std::string("SELECT ") + kModelColumns +
                 " FROM models WHERE owner = ?1 AND learner = ?2 ORDER BY version").c_str());
   st.Bind(owner, learner);
-  return OrLog(ReadModels(st), "model history");
+  return OrLog(ReadModels(st, *model_files_), "model history");
 }
 
 // --- datasets -------------------------------------------------------------------------------------
@@ -744,30 +864,50 @@ Status Store::PutChunk(const std::string& digest, const core::Bytes& data) { ret
 Status Store::PutChunks(const std::vector<std::pair<std::string, core::Bytes>>& chunks) {
   std::lock_guard<std::mutex> lock(mu_);
   const int64_t now = NowMs();
-  return InTransaction(db_, [&] {
-    for (const auto& [digest, data] : chunks)
-      RMX_RETURN_IF_ERROR(
-          Stmt(db_, "INSERT INTO chunks(digest, data, stored_at_ms) VALUES(?1, ?2, ?3) ON CONFLICT(digest) DO NOTHING")
-              .Bind(digest, data, now)
-              .Run());
+  return WithFiles(db_, *chunk_files_, Durability::kCrashSafe, [&](std::vector<std::string>* written) -> Status {
+    Stmt existing(db_, "SELECT file_bytes FROM chunks WHERE digest = ?1");
+    Stmt insert(db_, "INSERT INTO chunks(digest, data, stored_at_ms, file_bytes) VALUES(?1, ?2, ?3, ?4)");
+    static const core::Bytes kEmpty;
+    for (const auto& [digest, data] : chunks) {
+      RMX_ASSIGN_OR_RETURN(bool found, existing.Reset().Bind(digest).Step());
+      if (found) {  // held; its file written again only when a power loss took it
+        if (!existing.IsNull(0) && !chunk_files_->Holds(digest, uint64_t(existing.Int(0))))
+          RMX_RETURN_IF_ERROR(chunk_files_->Write(digest, data, false));
+        continue;
+      }
+      std::optional<int64_t> file_bytes;
+      if (data.size() >= kFilePayloadBytes) {
+        RMX_RETURN_IF_ERROR(chunk_files_->Write(digest, data, false));
+        written->push_back(digest);
+        file_bytes = int64_t(data.size());
+      }
+      RMX_RETURN_IF_ERROR(insert.Reset().Bind(digest, BlobRef{file_bytes ? kEmpty : data}, now, file_bytes).Run());
+    }
     return Status::Ok();
-  }, Durability::kCrashSafe).Annotate("put " + std::to_string(chunks.size()) + " chunks");
+  }).Annotate("put " + std::to_string(chunks.size()) + " chunks");
 }
 
 std::optional<core::Bytes> Store::GetChunk(const std::string& digest) const {
   std::lock_guard<std::mutex> lock(mu_);
-  Stmt st(db_, "SELECT data FROM chunks WHERE digest = ?1");
+  Stmt st(db_, "SELECT data, file_bytes FROM chunks WHERE digest = ?1");
   auto found = st.Bind(digest).Step();
   if (!found.ok()) spdlog::error("store: get chunk {}: {}", digest, found.status().ToString());
   if (!found.ok() || !*found) return std::nullopt;
-  return st.Blob(0);
+  if (st.IsNull(1)) return st.Blob(0);
+  auto data = chunk_files_->Read(digest, uint64_t(st.Int(1)));
+  if (!data.ok()) {
+    spdlog::error("store: get chunk {}: {}", digest, data.status().ToString());
+    return std::nullopt;
+  }
+  return std::move(data).value();
 }
 
 bool Store::HasChunk(const std::string& digest) const {
   std::lock_guard<std::mutex> lock(mu_);
-  Stmt st(db_, "SELECT 1 FROM chunks WHERE digest = ?1");
+  Stmt st(db_, "SELECT file_bytes FROM chunks WHERE digest = ?1");
   auto found = st.Bind(digest).Step();
-  return found.ok() && *found;
+  if (!found.ok() || !*found) return false;
+  return st.IsNull(0) || chunk_files_->Holds(digest, uint64_t(st.Int(0)));
 }
 
 // ---- shared-context observations -------------------------------------------------------------
@@ -830,15 +970,28 @@ Result<long> Store::PruneVersions(const std::string& owner, const std::string& l
   if (keep < 1) return Status::InvalidArgument("keep at least one version");
   std::lock_guard<std::mutex> lock(mu_);
   long deleted = 0;
-  Status s = InTransaction(db_, [&] {
+  std::vector<std::string> files;  // of the deleted rows, removed once their deletion is committed
+  Status s = InTransaction(db_, [&]() -> Status {
     RMX_ASSIGN_OR_RETURN(int64_t max, Stmt(db_, "SELECT coalesce(max(version), 0) FROM models WHERE owner = ?1 AND learner = ?2")
                                           .Bind(owner, learner).Scalar());
+    Stmt with_file(db_, "SELECT checksum FROM models WHERE owner = ?1 AND learner = ?2 AND version <= ?3 AND "
+                        "file_bytes IS NOT NULL");
+    with_file.Bind(owner, learner, max - int64_t(keep));
+    for (;;) {
+      RMX_ASSIGN_OR_RETURN(bool row, with_file.Step());
+      if (!row) break;
+      files.push_back(with_file.Text(0));
+    }
     RMX_RETURN_IF_ERROR(Stmt(db_, "DELETE FROM models WHERE owner = ?1 AND learner = ?2 AND version <= ?3")
                             .Bind(owner, learner, max - int64_t(keep)).Run());
     deleted = long(sqlite3_changes(db_));
     return Status::Ok();
   }).Annotate("prune " + owner + "/" + learner);
   if (!s.ok()) return s;
+  // A crash before this leaves files no row refers to, which the next Open removes.
+  for (const std::string& name : files)
+    if (Status r = model_files_->Remove(name); !r.ok())
+      spdlog::warn("store: prune {}/{}: {}", owner, learner, r.ToString());
   return deleted;
 }
 

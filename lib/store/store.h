@@ -1,6 +1,9 @@
 // The durable per-robot store: one SQLite database (WAL; synchronous per write, Durability in store.cc;
 // checkpoints on a thread of their own, checkpointer.h)
-// holding every model version (own and received), labelled datasets, peers seen, and agreed mappings.
+// holding every model version (own and received), labelled datasets, peers seen, and agreed mappings,
+// and beside it the directory "<path>.blobs" with one file per large model payload or chunk
+// (blob_dir.h: "models/<checksum>", "chunks/<digest>"), each written before the row that refers to it is
+// committed.
 // Every write is one transaction: after SIGKILL at any moment, Open() succeeds and holds exactly what
 // was committed (after a power loss too, but for the last of what peers resend). One mutex: thread-safe.
 #pragma once
@@ -21,6 +24,7 @@ struct sqlite3;
 
 namespace rmx::store {
 
+class BlobDir;       // blob_dir.h
 class Checkpointer;  // checkpointer.h
 
 // A stored model: the sealed envelope plus where it came from.
@@ -65,7 +69,10 @@ class Store {
  public:
   // Opens or creates the database at `path` (its directory must exist). kIo with SQLite's message
   // when it cannot be opened; kCorrupt when the file is not an rmx store or fails its integrity check;
-  // kUnsupported when it was written by a newer schema. A refused file is not modified.
+  // kUnsupported when it was written by a newer schema. A refused file is not modified. An accepted
+  // one gets its blob directory "<path>.blobs" (kIo when that cannot be made), from which files that
+  // no committed row refers to (left by a crash mid-write) are removed. A store of an older schema is
+  // upgraded in place; its payloads stay in its rows.
   static Result<std::unique_ptr<Store>> Open(const std::string& path);
   ~Store();
   Store(const Store&) = delete;
@@ -133,10 +140,13 @@ class Store {
 
   // --- chunks of large models (chunked transfer), keyed by the hex SHA-256 of their bytes -------
   // Storing a digest already held is a no-op that returns Ok. The caller has verified the digest.
+  // Large chunks (32 KiB or more) go to files of their own, as large model payloads do.
   Status PutChunk(const std::string& digest, const core::Bytes& data);
   // Several (digest, data) in one transaction.
   Status PutChunks(const std::vector<std::pair<std::string, core::Bytes>>& chunks);
+  // nullopt when not held, or when its file is missing or short (logged): the caller fetches it again.
   std::optional<core::Bytes> GetChunk(const std::string& digest) const;
+  // false also for a chunk whose file is missing or short, so that it is fetched again.
   bool HasChunk(const std::string& digest) const;
 
   // --- shared-context certainty scores ---------------------------------------------------------
@@ -154,9 +164,11 @@ class Store {
   const std::string& path() const { return path_; }
 
  private:
-  Store(sqlite3* db, std::string path);
+  Store(sqlite3* db, std::string path, std::unique_ptr<BlobDir> model_files, std::unique_ptr<BlobDir> chunk_files);
   sqlite3* db_;
   std::string path_;
+  std::unique_ptr<BlobDir> model_files_;  // payloads of large models, "<path>.blobs/models"
+  std::unique_ptr<BlobDir> chunk_files_;  // large chunks, "<path>.blobs/chunks"
   mutable std::mutex mu_;
   std::unique_ptr<Checkpointer> checkpointer_;  // copies the WAL into the file off the writing thread
 };

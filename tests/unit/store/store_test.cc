@@ -24,6 +24,8 @@
 #include <thread>
 #include <vector>
 
+#include "core/checksum.h"
+
 namespace rmx::store {
 namespace {
 
@@ -278,12 +280,15 @@ TEST_F(StoreTest, PutReceivedModelsThatFailsAsATransactionStoresNothingOfTheBatc
 TEST_F(StoreTest, TheWalIsCopiedIntoTheFileWhileTheStoreIsOpenAndEverythingReadsBack) {
   auto store = OpenOrDie(Path());
   ASSERT_TRUE(store);
-  // 48 models of 1 MiB, one commit each: about three times the checkpoint threshold (1000 pages).
+  // 1536 models of 24 KiB (below the size that goes to a blob file: each is two 16 KiB pages in the
+  // WAL), 8 to a commit: about three times the checkpoint threshold (1000 pages).
   std::vector<core::WireModel> wires;
-  for (uint64_t v = 1; v <= 48; v++) wires.push_back(MakeWire("robot-b", "big", v, Pattern(1 << 20, v)));
-  for (const auto& w : wires) {
+  for (uint64_t v = 1; v <= 1536; v++) wires.push_back(MakeWire("robot-b", "big", v, Pattern(24 << 10, v)));
+  for (size_t i = 0; i < wires.size(); i += 8) {
+    std::vector<const core::WireModel*> batch;
+    for (size_t j = i; j < i + 8; j++) batch.push_back(&wires[j]);
     std::vector<Status> results;
-    ASSERT_TRUE(store->PutReceivedModels({&w}, &results).ok());
+    ASSERT_TRUE(store->PutReceivedModels(batch, &results).ok());
   }
   // Only a checkpoint writes pages into the database file itself; COMMIT writes to the WAL.
   const auto deadline = std::chrono::steady_clock::now() + 20s;
@@ -299,7 +304,8 @@ TEST_F(StoreTest, TheWalIsCopiedIntoTheFileWhileTheStoreIsOpenAndEverythingReads
   EXPECT_FALSE(fs::exists(Path() + "-wal"));  // closed: everything in the file, the WAL removed
   store = OpenOrDie(Path());
   ASSERT_TRUE(store);
-  EXPECT_EQ(store->MaxVersion("robot-b", "big"), 48u);
+  EXPECT_EQ(store->MaxVersion("robot-b", "big"), 1536u);
+  EXPECT_TRUE(fs::is_empty(Path() + ".blobs/models"));
 }
 
 TEST_F(StoreTest, VersionsLatestAndHistory) {
@@ -364,21 +370,202 @@ TEST_F(StoreTest, LatestModelSummariesAreTheLatestRowsWithoutBlobs) {
   EXPECT_EQ(rows[0].wire.checksum, w.checksum);
 }
 
-TEST_F(StoreTest, ChunksPersistAcrossReopenAndRepeatsAreNoOps) {
-  const core::Bytes a = {1, 2, 3}, b(300000, 7);
+// --- blob files of large payloads ----------------------------------------------------------------
+
+TEST_F(StoreTest, LargePayloadsLiveInBlobFilesAndSmallOnesInTheRow) {
+  const auto small = MakeWire("robot-a", "color", 1, Pattern(32 * 1024 - 1, 1));
+  const auto own = MakeWire("robot-a", "color", 2, Pattern(32 * 1024, 2));
+  const auto received = MakeWire("robot-b", "color", 1, Pattern(1 << 20, 3));
   {
     auto store = OpenOrDie(Path());
     ASSERT_TRUE(store);
-    EXPECT_FALSE(store->HasChunk("da"));
-    ASSERT_TRUE(store->PutChunks({{"da", a}, {"db", b}}).ok());
-    ASSERT_TRUE(store->PutChunk("da", a).ok());
+    ASSERT_TRUE(store->PutModel(small, true, "own").ok());
+    ASSERT_TRUE(store->PutModel(own, true, "own").ok());  // durable: file and directory fsynced
+    std::vector<Status> results;
+    ASSERT_TRUE(store->PutReceivedModels({&received}, &results).ok());
+    ASSERT_TRUE(results[0].ok()) << results[0].ToString();
+  }
+  const std::string blobs = Path() + ".blobs/models/";
+  EXPECT_FALSE(fs::exists(blobs + small.checksum));
+  EXPECT_EQ(fs::file_size(blobs + own.checksum), own.payload.size());
+  EXPECT_EQ(fs::file_size(blobs + received.checksum), received.payload.size());
+  EXPECT_EQ(RawSql(Path(), "SELECT length(payload) FROM models WHERE owner = 'robot-b'"), "0");
+  EXPECT_EQ(RawSql(Path(), "SELECT file_bytes FROM models WHERE owner = 'robot-b'"), "1048576");
+  EXPECT_EQ(RawSql(Path(), "SELECT count(*) FROM models WHERE file_bytes IS NULL"), "1");
+  auto store = OpenOrDie(Path());
+  ASSERT_TRUE(store);
+  for (const auto* w : {&small, &own, &received}) {
+    auto got = store->GetModel(w->owner, w->learner, w->version);
+    ASSERT_TRUE(got.ok()) << got.status().ToString();
+    ExpectSameWire(got->wire, *w);
+    EXPECT_EQ(got->byte_size, w->ByteSize());
+  }
+  EXPECT_EQ(Ids(store->LatestModels()), "robot-a/color@2 robot-b/color@1");
+  EXPECT_EQ(store->LatestModels()[1].wire.payload.size(), received.payload.size());
+  const auto rows = store->LatestModelSummaries();
+  ASSERT_EQ(rows.size(), 2u);
+  EXPECT_TRUE(rows[1].wire.payload.empty());
+  EXPECT_EQ(rows[1].byte_size, received.ByteSize());
+  EXPECT_TRUE(store->ModelHistory("robot-a", "color").at(1).wire.payload == own.payload);
+  // The same envelope again is a no-op that leaves the one file.
+  ASSERT_TRUE(store->PutModel(own, true, "own").ok());
+  EXPECT_EQ(std::distance(fs::directory_iterator(blobs), fs::directory_iterator()), 2);
+}
+
+TEST_F(StoreTest, AMissingPayloadFileIsCorruptHidesNoOtherModelAndACopyReceivedAgainRepairsIt) {
+  const auto a = MakeWire("robot-b", "color", 1, Pattern(100000, 1));
+  const auto b = MakeWire("robot-b", "shape", 1, Pattern(100000, 2));
+  auto store = OpenOrDie(Path());
+  ASSERT_TRUE(store);
+  std::vector<Status> results;
+  ASSERT_TRUE(store->PutReceivedModels(Ptrs({a, b}), &results).ok());
+  // What a power loss after a commit that was not fsynced can leave: the row without its bytes.
+  fs::remove(Path() + ".blobs/models/" + a.checksum);
+  auto got = store->GetModel(a.owner, a.learner, a.version);
+  EXPECT_EQ(got.status().code(), Code::kCorrupt);
+  EXPECT_NE(got.status().message().find("missing"), std::string::npos) << got.status().ToString();
+  EXPECT_EQ(store->LatestModel(a.owner, a.learner).status().code(), Code::kCorrupt);
+  EXPECT_EQ(Ids(store->LatestModels()), "robot-b/shape@1");  // the other one is still listed
+  EXPECT_EQ(Ids(store->LatestModelSummaries()), "robot-b/color@1 robot-b/shape@1");
+  WriteFile(Path() + ".blobs/models/" + b.checksum, "short");
+  EXPECT_EQ(store->GetModel(b.owner, b.learner, b.version).status().code(), Code::kCorrupt);
+  // The peers send them again (rmxd republishes on start): both are whole once more.
+  ASSERT_TRUE(store->PutReceivedModels({&a}, &results).ok());
+  EXPECT_TRUE(results[0].ok()) << results[0].ToString();
+  ASSERT_TRUE(store->PutModel(b, false, "received").ok());
+  for (const auto* w : {&a, &b}) {
+    auto again = store->GetModel(w->owner, w->learner, w->version);
+    ASSERT_TRUE(again.ok()) << again.status().ToString();
+    EXPECT_TRUE(again->wire.payload == w->payload);
+  }
+}
+
+TEST_F(StoreTest, ABatchThatRollsBackLeavesNoBlobFile) {
+  { ASSERT_TRUE(OpenOrDie(Path())); }
+  ASSERT_EQ(RawSql(Path(), "CREATE TRIGGER boom BEFORE INSERT ON models WHEN NEW.learner = 'boom' "
+                           "BEGIN SELECT RAISE(ABORT, 'boom'); END"), "");
+  auto store = OpenOrDie(Path());
+  ASSERT_TRUE(store);
+  const std::vector<core::WireModel> batch = {MakeWire("robot-b", "color", 1, Pattern(50000, 1)),
+                                              MakeWire("robot-b", "boom", 1, Pattern(50000, 2))};
+  std::vector<Status> results;
+  ASSERT_FALSE(store->PutReceivedModels(Ptrs(batch), &results).ok());
+  EXPECT_TRUE(fs::is_empty(Path() + ".blobs/models"));
+  EXPECT_FALSE(store->PutModel(batch[1], true, "own").ok());
+  EXPECT_TRUE(fs::is_empty(Path() + ".blobs/models"));
+}
+
+TEST_F(StoreTest, PruneRemovesTheFilesOfTheVersionsItDeletes) {
+  auto store = OpenOrDie(Path());
+  ASSERT_TRUE(store);
+  std::vector<core::WireModel> wires;
+  for (uint64_t v = 1; v <= 4; v++) wires.push_back(MakeWire("robot-a", "arm", v, Pattern(40000, v)));
+  for (const auto& w : wires) ASSERT_TRUE(store->PutModel(w, true, "own").ok());
+  ASSERT_EQ(*store->PruneVersions("robot-a", "arm", 1), 3);
+  for (uint64_t v = 1; v <= 3; v++) EXPECT_FALSE(fs::exists(Path() + ".blobs/models/" + wires[v - 1].checksum)) << v;
+  EXPECT_TRUE(fs::exists(Path() + ".blobs/models/" + wires[3].checksum));
+  EXPECT_TRUE(store->GetModel("robot-a", "arm", 4).ok());
+}
+
+TEST_F(StoreTest, OpenRemovesBlobFilesNoRowRefersToAndLeavesForeignFiles) {
+  const auto kept = MakeWire("robot-b", "color", 1, Pattern(40000, 1));
+  {
+    auto store = OpenOrDie(Path());
+    ASSERT_TRUE(store);
+    ASSERT_TRUE(store->PutModel(kept, false, "received").ok());
+  }
+  // What a crash between a file and its COMMIT leaves, a write cut short, and a file of somebody else.
+  const std::string orphan = std::string(64, 'e'), blobs = Path() + ".blobs/models/";
+  WriteFile(blobs + orphan, "never committed");
+  WriteFile(blobs + orphan + ".tmp", "cut short");
+  WriteFile(blobs + "README", "mine");
+  auto store = OpenOrDie(Path());
+  ASSERT_TRUE(store);
+  EXPECT_FALSE(fs::exists(blobs + orphan));
+  EXPECT_FALSE(fs::exists(blobs + orphan + ".tmp"));
+  EXPECT_TRUE(fs::exists(blobs + "README"));
+  EXPECT_TRUE(fs::exists(blobs + kept.checksum));
+  EXPECT_TRUE(store->GetModel(kept.owner, kept.learner, kept.version).ok());
+}
+
+TEST_F(StoreTest, VersionTwoStoreGainsTheFileColumnAndReadsThePayloadsInItsRows) {
+  const auto big = MakeWire("robot-b", "color", 1, Pattern(200000, 4));
+  {
+    auto store = OpenOrDie(Path());
+    ASSERT_TRUE(store->PutModel(big, false, "received").ok());
+  }
+  // What schema 2 wrote: the payload in the row, no file_bytes column, no blob directory.
+  {
+    sqlite3* db = nullptr;
+    ASSERT_EQ(sqlite3_open(Path().c_str(), &db), SQLITE_OK);
+    sqlite3_stmt* st = nullptr;
+    ASSERT_EQ(sqlite3_prepare_v2(db, "UPDATE models SET payload = ?1", -1, &st, nullptr), SQLITE_OK);
+    sqlite3_bind_blob(st, 1, big.payload.data(), int(big.payload.size()), SQLITE_STATIC);
+    EXPECT_EQ(sqlite3_step(st), SQLITE_DONE) << sqlite3_errmsg(db);
+    sqlite3_finalize(st);
+    sqlite3_close(db);
+  }
+  ASSERT_EQ(RawSql(Path(), "ALTER TABLE models DROP COLUMN file_bytes; PRAGMA user_version = 2"), "");
+  fs::remove_all(Path() + ".blobs");
+  auto store = OpenOrDie(Path());
+  ASSERT_TRUE(store);
+  auto got = store->GetModel(big.owner, big.learner, big.version);
+  ASSERT_TRUE(got.ok()) << got.status().ToString();
+  ExpectSameWire(got->wire, big);
+  EXPECT_EQ(store->LatestModelSummaries().at(0).byte_size, big.ByteSize());
+  EXPECT_EQ(RawSql(Path(), "PRAGMA user_version"), "3");
+  // New large models of the same store go to files.
+  const auto next = MakeWire("robot-b", "color", 2, Pattern(200000, 5));
+  ASSERT_TRUE(store->PutModel(next, false, "received").ok());
+  EXPECT_TRUE(fs::exists(Path() + ".blobs/models/" + next.checksum));
+  EXPECT_EQ(Ids(store->ModelHistory("robot-b", "color")), "robot-b/color@1 robot-b/color@2");
+}
+
+std::string Digest(const core::Bytes& b) { return core::Sha256Hex(b.data(), b.size()); }
+
+TEST_F(StoreTest, ChunksPersistAcrossReopenAndRepeatsAreNoOps) {
+  const core::Bytes a = {1, 2, 3}, b(300000, 7);
+  const std::string da = Digest(a), db = Digest(b), dc = Digest({9});
+  {
+    auto store = OpenOrDie(Path());
+    ASSERT_TRUE(store);
+    EXPECT_FALSE(store->HasChunk(da));
+    ASSERT_TRUE(store->PutChunks({{da, a}, {db, b}}).ok());
+    ASSERT_TRUE(store->PutChunk(da, a).ok());
   }
   auto store = OpenOrDie(Path());
   ASSERT_TRUE(store);
-  EXPECT_TRUE(store->HasChunk("da"));
-  EXPECT_EQ(store->GetChunk("db"), b);
-  EXPECT_EQ(store->GetChunk("da"), a);
-  EXPECT_FALSE(store->GetChunk("dc").has_value());
+  EXPECT_TRUE(store->HasChunk(da));
+  EXPECT_TRUE(store->HasChunk(db));
+  EXPECT_EQ(store->GetChunk(db), b);
+  EXPECT_EQ(store->GetChunk(da), a);
+  EXPECT_FALSE(store->GetChunk(dc).has_value());
+  // The large one is a file of its own, the small one a row.
+  EXPECT_EQ(fs::file_size(Path() + ".blobs/chunks/" + db), b.size());
+  EXPECT_FALSE(fs::exists(Path() + ".blobs/chunks/" + da));
+  EXPECT_EQ(RawSql(Path(), "SELECT length(data) FROM chunks WHERE digest = '" + db + "'"), "0");
+}
+
+TEST_F(StoreTest, AChunkWhoseFileIsLostIsNotHeldSoItIsFetchedAgainAndStoringItRepairsIt) {
+  const core::Bytes big(100000, 3), other(80000, 4);
+  const std::string d = Digest(big), orphan = Digest(other);
+  {
+    auto store = OpenOrDie(Path());
+    ASSERT_TRUE(store);
+    ASSERT_TRUE(store->PutChunk(d, big).ok());
+    fs::remove(Path() + ".blobs/chunks/" + d);
+    EXPECT_FALSE(store->HasChunk(d));
+    EXPECT_FALSE(store->GetChunk(d).has_value());
+    ASSERT_TRUE(store->PutChunk(d, big).ok());
+    EXPECT_TRUE(store->HasChunk(d));
+    EXPECT_EQ(store->GetChunk(d), big);
+  }
+  // A chunk file no row refers to (a crash before its commit) is gone after the next Open.
+  WriteFile(Path() + ".blobs/chunks/" + orphan, "x");
+  auto store = OpenOrDie(Path());
+  ASSERT_TRUE(store);
+  EXPECT_FALSE(fs::exists(Path() + ".blobs/chunks/" + orphan));
+  EXPECT_EQ(store->GetChunk(d), big);
 }
 
 TEST_F(StoreTest, ConcurrentWritersAreSerialised) {
@@ -608,7 +795,7 @@ TEST_F(StoreTest, VersionOneStoreGainsTheCertaintyTableAndKeepsItsRecords) {
     EXPECT_TRUE(st->GetModel("robot-a", "color", 1).ok());
     EXPECT_TRUE(st->PutCertainty({"robot-a", "cost", "hall/1", 5, 1.5, -2.0}, 100).ok());
   }
-  EXPECT_EQ(RawSql(Path(), "PRAGMA user_version"), "2");
+  EXPECT_EQ(RawSql(Path(), "PRAGMA user_version"), "3");
   EXPECT_EQ(RawSql(Path(), "SELECT count(*) FROM certainties"), "1");
 }
 
