@@ -38,7 +38,14 @@ Status LearnerHost::Add(const core::LearnerConfig& config, const std::vector<std
 void LearnerHost::RestoreAll() {
   for (auto& [name, h] : learners_) {
     auto latest = store_->LatestModel(robot_id_, name);
-    if (!latest.ok()) continue;  // never trained
+    if (!latest.ok()) {
+      if (latest.status().code() != Code::kNotFound) {  // stored, but unreadable (e.g. its file lost)
+        stats_->Inc("restore_failed");
+        spdlog::error("learner {}: latest stored model does not read ({}); starting untrained", name,
+                      latest.status().ToString());
+      }
+      continue;  // kNotFound: never trained
+    }
     auto model = core::Open(latest->wire);
     Status s = model.ok() ? h.learner->Restore(*model) : model.status();
     if (!s.ok()) {

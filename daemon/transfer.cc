@@ -29,7 +29,7 @@ void Transfer::Attach(net::Bus* bus) {
   so.peer_budget_bytes_per_s = config_.peer_budget_bytes_per_s;
   auto server = std::make_unique<sync::ChunkServer>(bus, so, count);
   auto held = [store = store_](const std::string& owner, const std::string& learner, uint64_t version) {
-    return store->MaxVersion(owner, learner) >= version;  // this version or a newer one is held
+    return store->HoldsVersion(owner, learner, version);  // this version, whole, or a newer one
   };
   sync::FetcherOptions fo;
   fo.robot_id = config_.robot_id;

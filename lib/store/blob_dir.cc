@@ -52,10 +52,17 @@ bool BlobDir::ValidName(const std::string& name) {
 }
 
 Result<BlobDir> BlobDir::Open(std::string dir) {
-  if (::mkdir(dir.c_str(), 0755) != 0 && errno != EEXIST) return Status::Io(ErrnoText("create " + dir, errno));
+  const bool created = ::mkdir(dir.c_str(), 0755) == 0;
+  if (!created && errno != EEXIST) return Status::Io(ErrnoText("create " + dir, errno));
   struct stat st {};
   if (::stat(dir.c_str(), &st) != 0) return Status::Io(ErrnoText("stat " + dir, errno));
   if (!S_ISDIR(st.st_mode)) return Status::Io(dir + " exists and is not a directory");
+  // A new directory's entry is durable only once its parent is: a durable Write() into it relies on it.
+  if (created) {
+    const size_t slash = dir.find_last_of('/');
+    const std::string parent = slash == std::string::npos ? "." : slash == 0 ? "/" : dir.substr(0, slash);
+    RMX_RETURN_IF_ERROR(SyncPath(parent, O_RDONLY | O_DIRECTORY));
+  }
   return BlobDir(std::move(dir));
 }
 

@@ -7,9 +7,11 @@
 #include <cmath>
 #include <cstring>
 #include <functional>
+#include <unordered_set>
 #include <utility>
 
 #include "core/cbor.h"
+#include "core/checksum.h"
 #include "store/blob_dir.h"
 #include "store/checkpointer.h"
 
@@ -494,18 +496,24 @@ Status WithFiles(sqlite3* db, const BlobDir& blobs, Durability d,
 
 // Removes what no committed row refers to: blob files whose transaction did not commit (a crash
 // between the file and the COMMIT, or a prune cut short before its files were removed) and "*.tmp"
-// files of writes cut short. `used` selects a row by the file's name (?1). Under the write lock, like
+// files of writes cut short. `used_sql` selects the names rows refer to. Under the write lock, like
 // every write that creates files, so that a second process on the same store never loses a file it
 // is about to commit.
 Status SweepBlobs(sqlite3* db, const BlobDir& blobs, const char* used_sql) {
   return InTransaction(db, [&]() -> Status {
     std::vector<std::string> names, others;
     RMX_RETURN_IF_ERROR(blobs.List(&names, &others));
-    Stmt used(db, used_sql);
+    // One scan for every name (checksum has no index of its own).
+    std::unordered_set<std::string> used;
+    Stmt st(db, used_sql);
+    for (;;) {
+      RMX_ASSIGN_OR_RETURN(bool row, st.Step());
+      if (!row) break;
+      used.insert(st.Text(0));
+    }
     long removed = 0;
     for (const std::string& name : names) {
-      RMX_ASSIGN_OR_RETURN(bool found, used.Reset().Bind(name).Step());
-      if (found) continue;
+      if (used.count(name)) continue;
       RMX_RETURN_IF_ERROR(blobs.Remove(name));
       removed++;
     }
@@ -543,8 +551,8 @@ Result<std::unique_ptr<Store>> Store::Open(const std::string& path) {
   if (!chunks.ok()) return chunks.status().Annotate("open store " + path);
   // What the sweep cannot remove only takes disk space: the store opens anyway.
   for (const auto& [dir, used] :
-       {std::pair{&*models, "SELECT 1 FROM models WHERE checksum = ?1 AND file_bytes IS NOT NULL"},
-        std::pair{&*chunks, "SELECT 1 FROM chunks WHERE digest = ?1 AND file_bytes IS NOT NULL"}})
+       {std::pair{&*models, "SELECT checksum FROM models WHERE file_bytes IS NOT NULL"},
+        std::pair{&*chunks, "SELECT digest FROM chunks WHERE file_bytes IS NOT NULL"}})
     if (Status swept = SweepBlobs(db.get(), *dir, used); !swept.ok())
       spdlog::warn("store {}: unused blob files left: {}", path, swept.ToString());
   std::unique_ptr<Store> store(new Store(db.release(), path, std::make_unique<BlobDir>(std::move(models).value()),
@@ -639,6 +647,18 @@ Result<StoredModel> Store::GetModel(const std::string& owner, const std::string&
   RMX_ASSIGN_OR_RETURN(bool found, st.Bind(owner, learner, version).Step());
   if (!found) return Status::NotFound(core::ModelId(owner, learner, version) + " is not stored");
   return ReadModel(st, model_files_.get());
+}
+
+bool Store::HoldsVersion(const std::string& owner, const std::string& learner, uint64_t version) const {
+  std::lock_guard<std::mutex> lock(mu_);
+  Stmt st(db_, "SELECT version, checksum, file_bytes FROM models WHERE owner = ?1 AND learner = ?2 "
+               "ORDER BY version DESC LIMIT 1");
+  auto found = st.Bind(owner, learner).Step();
+  if (!found.ok()) spdlog::error("store: holds {}: {}", core::ModelId(owner, learner, version), found.status().ToString());
+  if (!found.ok() || !*found) return false;
+  const uint64_t max = uint64_t(st.Int(0));
+  if (max != version) return max > version;
+  return st.IsNull(2) || model_files_->Holds(st.Text(1), uint64_t(st.Int(2)));
 }
 
 uint64_t Store::MaxVersion(const std::string& owner, const std::string& learner) const {
@@ -870,9 +890,10 @@ Status Store::PutChunks(const std::vector<std::pair<std::string, core::Bytes>>& 
     static const core::Bytes kEmpty;
     for (const auto& [digest, data] : chunks) {
       RMX_ASSIGN_OR_RETURN(bool found, existing.Reset().Bind(digest).Step());
-      if (found) {  // held; its file written again only when a power loss took it
-        if (!existing.IsNull(0) && !chunk_files_->Holds(digest, uint64_t(existing.Int(0))))
-          RMX_RETURN_IF_ERROR(chunk_files_->Write(digest, data, false));
+      // Held already: a chunk is fetched only when it was not held or did not read back whole
+      // (GetChunk), so its file is written again, as the bytes in hand (their digest verified).
+      if (found) {
+        if (!existing.IsNull(0)) RMX_RETURN_IF_ERROR(chunk_files_->Write(digest, data, false));
         continue;
       }
       std::optional<int64_t> file_bytes;
@@ -897,6 +918,12 @@ std::optional<core::Bytes> Store::GetChunk(const std::string& digest) const {
   auto data = chunk_files_->Read(digest, uint64_t(st.Int(1)));
   if (!data.ok()) {
     spdlog::error("store: get chunk {}: {}", digest, data.status().ToString());
+    return std::nullopt;
+  }
+  // A file can keep its length and lose its bytes in a power loss: the digest tells (one SHA-256 of
+  // what a chunked transfer assembles; the model's own checksum would only say that some chunk is bad).
+  if (core::Sha256Hex(data->data(), data->size()) != digest) {
+    spdlog::error("store: get chunk {}: its file does not match its digest", digest);
     return std::nullopt;
   }
   return std::move(data).value();

@@ -102,6 +102,10 @@ class Store {
   Result<StoredModel> GetModel(const std::string& owner, const std::string& learner, uint64_t version) const;
   // Highest version number of (owner, learner), 0 when none.
   uint64_t MaxVersion(const std::string& owner, const std::string& learner) const;
+  // true when a version newer than `version` is stored, or this one is and its payload file (if it
+  // has one) is there with its length: what need not be fetched again. false for a version whose
+  // file a power loss took, so that a chunked transfer brings it back.
+  bool HoldsVersion(const std::string& owner, const std::string& learner, uint64_t version) const;
   // Deletes every version of (owner, learner) but the newest `keep` (keep >= 1); returns how many.
   Result<long> PruneVersions(const std::string& owner, const std::string& learner, long keep);
   // The latest version of every (owner, learner); owner "" = all owners.
@@ -144,7 +148,8 @@ class Store {
   Status PutChunk(const std::string& digest, const core::Bytes& data);
   // Several (digest, data) in one transaction.
   Status PutChunks(const std::vector<std::pair<std::string, core::Bytes>>& chunks);
-  // nullopt when not held, or when its file is missing or short (logged): the caller fetches it again.
+  // nullopt when not held, or when its file is missing, short or does not match the digest (logged):
+  // the caller fetches it again, and PutChunks writes the file anew.
   std::optional<core::Bytes> GetChunk(const std::string& digest) const;
   // false also for a chunk whose file is missing or short, so that it is fetched again.
   bool HasChunk(const std::string& digest) const;

@@ -92,5 +92,28 @@ TEST_F(TransferTest, EarlyManifestsBeyondTheBoundAreCountedAsDropped) {
   EXPECT_EQ(stats_.Get("manifests_dropped"), 2u);
 }
 
+TEST_F(TransferTest, AHeldVersionIsNotFetchedAgainUnlessItsPayloadFileWasLost) {
+  core::Model m;
+  m.owner = "robot-a";
+  m.learner = "big";
+  m.kind = "property";
+  m.version = 1;
+  m.payload = core::Bytes(64 << 10, 7);  // large enough for a file of its own; only stored here
+  const core::WireModel wire = core::Seal(m);
+  ASSERT_TRUE(store_->PutModel(wire, false, "received").ok());
+  transfer_ = std::make_unique<Transfer>(config_, store_.get(), &stats_, [](core::WireModel&&) {});
+  OpenBus();
+  transfer_->Attach(bus_.get());
+  transfer_->OnManifest(Manifest("big"));  // version 1, held whole: ignored
+  EXPECT_EQ(stats_.Get("manifests_received"), 0u);
+  // What a power loss soon after the commit can leave: the row without its payload file.
+  std::filesystem::remove(dir_ + "/b.db.blobs/models/" + wire.checksum);
+  transfer_->OnManifest(Manifest("big"));
+  const core::Json in = Incoming(1);
+  ASSERT_EQ(in.size(), 1u) << in.dump();
+  EXPECT_EQ(in[0]["state"], "fetching");
+  EXPECT_EQ(stats_.Get("manifests_received"), 1u);
+}
+
 }  // namespace
 }  // namespace rmx::daemon

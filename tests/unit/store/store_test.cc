@@ -568,6 +568,85 @@ TEST_F(StoreTest, AChunkWhoseFileIsLostIsNotHeldSoItIsFetchedAgainAndStoringItRe
   EXPECT_EQ(store->GetChunk(d), big);
 }
 
+TEST_F(StoreTest, AChunkFileThatKeptItsLengthButLostItsBytesIsNotReturnedAndIsWrittenAgain) {
+  const core::Bytes big(100000, 3);
+  const std::string d = Digest(big);
+  auto store = OpenOrDie(Path());
+  ASSERT_TRUE(store);
+  ASSERT_TRUE(store->PutChunks({{d, big}, {d, big}}).ok());  // the same digest twice in one batch
+  EXPECT_EQ(RawSql(Path(), "SELECT count(*) FROM chunks"), "1");
+  WriteFile(Path() + ".blobs/chunks/" + d, std::string(big.size(), '\0'));
+  EXPECT_FALSE(store->GetChunk(d).has_value());
+  ASSERT_TRUE(store->PutChunk(d, big).ok());  // fetched again
+  EXPECT_EQ(store->GetChunk(d), big);
+}
+
+TEST_F(StoreTest, HoldsVersionIsFalseForAVersionWhosePayloadFileIsLost) {
+  auto store = OpenOrDie(Path());
+  ASSERT_TRUE(store);
+  EXPECT_FALSE(store->HoldsVersion("robot-b", "color", 1));
+  const auto small = MakeWire("robot-b", "shape", 2), big = MakeWire("robot-b", "color", 2, Pattern(50000, 1));
+  ASSERT_TRUE(store->PutModel(small, false, "received").ok());
+  ASSERT_TRUE(store->PutModel(big, false, "received").ok());
+  EXPECT_TRUE(store->HoldsVersion("robot-b", "shape", 2));
+  EXPECT_TRUE(store->HoldsVersion("robot-b", "color", 2));
+  EXPECT_TRUE(store->HoldsVersion("robot-b", "color", 1));   // a newer one is held
+  EXPECT_FALSE(store->HoldsVersion("robot-b", "color", 3));  // only an older one
+  fs::remove(Path() + ".blobs/models/" + big.checksum);
+  EXPECT_FALSE(store->HoldsVersion("robot-b", "color", 2));
+  EXPECT_TRUE(store->HoldsVersion("robot-b", "color", 1));
+}
+
+TEST_F(StoreTest, TheSameLargeEnvelopeTwiceInOneBatchIsStoredOnce) {
+  const auto w = MakeWire("robot-b", "color", 1, Pattern(60000, 2));
+  auto store = OpenOrDie(Path());
+  ASSERT_TRUE(store);
+  std::vector<Status> results;
+  ASSERT_TRUE(store->PutReceivedModels({&w, &w}, &results).ok());
+  for (const auto& r : results) EXPECT_TRUE(r.ok()) << r.ToString();
+  EXPECT_EQ(RawSql(Path(), "SELECT count(*) FROM models"), "1");
+  auto got = store->GetModel(w.owner, w.learner, w.version);
+  ASSERT_TRUE(got.ok()) << got.status().ToString();
+  EXPECT_TRUE(got->wire.payload == w.payload);
+}
+
+TEST_F(StoreTest, VersionTwoStoreWithInlineChunksOrNoChunkTableIsUpgraded) {
+  const core::Bytes chunk(70000, 5);
+  const std::string d = Digest(chunk);
+  {
+    auto store = OpenOrDie(Path());
+    ASSERT_TRUE(store->PutChunk(d, chunk).ok());
+  }
+  // Schema 2 as written before this one: the chunk in its row, no file_bytes columns, no blob files.
+  {
+    sqlite3* db = nullptr;
+    ASSERT_EQ(sqlite3_open(Path().c_str(), &db), SQLITE_OK);
+    sqlite3_stmt* st = nullptr;
+    ASSERT_EQ(sqlite3_prepare_v2(db, "UPDATE chunks SET data = ?1", -1, &st, nullptr), SQLITE_OK);
+    sqlite3_bind_blob(st, 1, chunk.data(), int(chunk.size()), SQLITE_STATIC);
+    EXPECT_EQ(sqlite3_step(st), SQLITE_DONE) << sqlite3_errmsg(db);
+    sqlite3_finalize(st);
+    sqlite3_close(db);
+  }
+  ASSERT_EQ(RawSql(Path(), "ALTER TABLE chunks DROP COLUMN file_bytes; ALTER TABLE models DROP COLUMN file_bytes; "
+                           "PRAGMA user_version = 2"), "");
+  fs::remove_all(Path() + ".blobs");
+  {
+    auto store = OpenOrDie(Path());
+    ASSERT_TRUE(store);
+    EXPECT_TRUE(store->HasChunk(d));
+    EXPECT_EQ(store->GetChunk(d), chunk);
+  }
+  EXPECT_EQ(RawSql(Path(), "PRAGMA user_version"), "3");
+  // A schema-2 store from before chunked transfer: no chunks table at all.
+  ASSERT_EQ(RawSql(Path(), "DROP TABLE chunks; ALTER TABLE models DROP COLUMN file_bytes; PRAGMA user_version = 2"), "");
+  auto store = OpenOrDie(Path());
+  ASSERT_TRUE(store);
+  EXPECT_FALSE(store->HasChunk(d));
+  ASSERT_TRUE(store->PutChunk(d, chunk).ok());
+  EXPECT_TRUE(fs::exists(Path() + ".blobs/chunks/" + d));
+}
+
 TEST_F(StoreTest, ConcurrentWritersAreSerialised) {
   auto store = OpenOrDie(Path());
   ASSERT_TRUE(store);
