@@ -34,6 +34,7 @@ void Transfer::Attach(net::Bus* bus) {
   sync::FetcherOptions fo;
   fo.robot_id = config_.robot_id;
   fo.deliver_reports_outcome = true;  // deliver_ posts to the intake, which reports through Verify
+  fo.chunk_retention_ms = config_.chunk_retention_s > 0 ? config_.chunk_retention_s * 1000 : 0;
   auto fetcher = std::make_unique<sync::ChunkFetcher>(bus, store_, fo, held, deliver_, count, &book_);
   std::lock_guard<std::mutex> lock(mu_);
   server_ = std::move(server);
@@ -123,7 +124,11 @@ core::Json Transfer::Report() const {
     out.push_back({{"requester", s.requester}, {"model", s.model}, {"chunks_sent", s.chunks_sent},
                    {"bytes_sent", s.bytes_sent}, {"chunks_queued", s.chunks_queued}, {"bytes_queued", s.bytes_queued},
                    {"last_request_ms", s.last_request_ms}, {"last_sent_ms", s.last_sent_ms}});
-  return {{"in_flight", flying}, {"incoming", in}, {"outgoing", out}};
+  const store::Store::ChunkTally held = store_->ChunkUsage();
+  return {{"in_flight", flying},
+          {"incoming", in},
+          {"outgoing", out},
+          {"chunk_store", {{"chunks", held.chunks}, {"bytes", held.bytes}, {"retention_s", config_.chunk_retention_s}}}};
 }
 
 }  // namespace rmx::daemon

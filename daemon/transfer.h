@@ -48,7 +48,8 @@ class Transfer {
   // Runs `intake` on a reassembled envelope (the daemon's model intake, which counts a drop as
   // models_dropped/<reason>) and records the transfer as done, or failed with that reason.
   void Verify(const core::WireModel& wire, const std::function<void()>& intake);
-  // {"incoming": [per transfer], "outgoing": [per requester], "in_flight": n}; see docs/wire.md.
+  // {"incoming": [per transfer], "outgoing": [per requester], "in_flight": n, "chunk_store": {chunks,
+  // bytes, retention_s}}; see docs/operator-guide.md (rmxctl transfers).
   core::Json Report() const;
 
  private:

@@ -81,6 +81,7 @@ N BuildSchema() {
       {"transfer", N::Object("Model transfer (docs/wire.md#chunked-model-transfer). The progress of chunked transfers (held/total, rate, time left, state) is shown by `rmxctl transfers` and `rmxctl watch`.", {
           {"chunked_min_bytes", N::Int("Models whose envelope is at least this large travel as a manifest plus content-addressed chunks (a receiver fetches only the chunks it lacks); smaller ones as one rmx/Model sample.", 0, 9.0e15).Default("1048576")},
           {"peer_budget_bytes_per_s", N::Int("Bandwidth this robot spends sending chunks to any one peer, in bytes per second; 0 = unlimited.", 0, 9.0e15).Default("0")},
+          {"chunk_retention_s", N::Int("Received chunks are kept so that the next version of a model fetches only the chunks that changed and an interrupted transfer resumes; a chunk no manifest has used for this many seconds is deleted (counted as chunks_pruned), unless a transfer in progress needs it. 0 keeps every chunk.", 0, 9.0e15).Default("604800")},
       }).Default("{}")},
   });
 }
@@ -224,6 +225,7 @@ Result<Config> ParseConfig(const std::string& text) {
   if (doc.contains("transfer")) {
     c.chunked_min_bytes = Get<uint64_t>(doc["transfer"], "chunked_min_bytes", c.chunked_min_bytes);
     c.peer_budget_bytes_per_s = Get<uint64_t>(doc["transfer"], "peer_budget_bytes_per_s", c.peer_budget_bytes_per_s);
+    c.chunk_retention_s = Get<int64_t>(doc["transfer"], "chunk_retention_s", c.chunk_retention_s);
   }
   return c;
 }

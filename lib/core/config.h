@@ -62,6 +62,7 @@ struct Config {
   bool publish_on_train = true;
   uint64_t chunked_min_bytes = 1 << 20;  // envelopes this large go as manifest + chunks
   uint64_t peer_budget_bytes_per_s = 0;  // chunk bandwidth per peer, 0 = unlimited
+  int64_t chunk_retention_s = 7 * 24 * 3600;  // received chunks unused this long are deleted; 0 = kept
   long keep_versions = 0;            // own versions kept per learner in the store; 0 = all
   // Shared context and mapping negotiation.
   long context_keep = 20000;         // shared-context observations kept per robot

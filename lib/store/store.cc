@@ -60,6 +60,7 @@ CREATE TABLE IF NOT EXISTS certainties(
   stamp_ms INTEGER NOT NULL, prediction REAL NOT NULL, certainty REAL NOT NULL,
   PRIMARY KEY(robot, learner, context_id));
 CREATE INDEX IF NOT EXISTS certainties_by_seq ON certainties(robot, seq);
+-- stored_at_ms: when the chunk was stored or last reused by a manifest (Store::TouchChunks).
 CREATE TABLE IF NOT EXISTS chunks(digest TEXT PRIMARY KEY, data BLOB NOT NULL, stored_at_ms INTEGER NOT NULL,
   file_bytes INTEGER);
 )sql";
@@ -935,6 +936,61 @@ bool Store::HasChunk(const std::string& digest) const {
   auto found = st.Bind(digest).Step();
   if (!found.ok() || !*found) return false;
   return st.IsNull(0) || chunk_files_->Holds(digest, uint64_t(st.Int(0)));
+}
+
+Status Store::TouchChunks(const std::vector<std::string>& digests) {
+  if (digests.empty()) return Status::Ok();
+  std::lock_guard<std::mutex> lock(mu_);
+  const int64_t now = NowMs();
+  return InTransaction(db_, [&]() -> Status {
+    Stmt touch(db_, "UPDATE chunks SET stored_at_ms = ?2 WHERE digest = ?1");
+    for (const std::string& d : digests) RMX_RETURN_IF_ERROR(touch.Reset().Bind(d, now).Run());
+    return Status::Ok();
+  }, Durability::kCrashSafe).Annotate("touch " + std::to_string(digests.size()) + " chunks");
+}
+
+Result<Store::ChunkTally> Store::PruneChunks(int64_t unused_since_ms, const std::set<std::string>& keep) {
+  std::lock_guard<std::mutex> lock(mu_);
+  ChunkTally pruned;
+  std::vector<std::string> files;  // of the deleted rows, removed once their deletion is committed
+  Status s = InTransaction(db_, [&]() -> Status {
+    Stmt old(db_, "SELECT digest, coalesce(file_bytes, length(data)), file_bytes IS NOT NULL FROM chunks "
+                  "WHERE stored_at_ms < ?1");
+    old.Bind(unused_since_ms);
+    Stmt del(db_, "DELETE FROM chunks WHERE digest = ?1");
+    std::vector<std::pair<std::string, bool>> gone;  // digest, has a file
+    for (;;) {
+      RMX_ASSIGN_OR_RETURN(bool row, old.Step());
+      if (!row) break;
+      std::string digest = old.Text(0);
+      if (keep.count(digest)) continue;
+      pruned.chunks++;
+      pruned.bytes += uint64_t(old.Int(1));
+      gone.emplace_back(std::move(digest), old.Int(2) != 0);
+    }
+    for (const auto& [digest, file] : gone) {
+      RMX_RETURN_IF_ERROR(del.Reset().Bind(digest).Run());
+      if (file) files.push_back(digest);
+    }
+    return Status::Ok();
+  }, Durability::kCrashSafe).Annotate("prune chunks");
+  if (!s.ok()) return s;
+  // A crash before this leaves files no row refers to, which the next Open removes.
+  for (const std::string& name : files)
+    if (Status r = chunk_files_->Remove(name); !r.ok()) spdlog::warn("store: prune chunk: {}", r.ToString());
+  return pruned;
+}
+
+Store::ChunkTally Store::ChunkUsage() const {
+  std::lock_guard<std::mutex> lock(mu_);
+  Stmt st(db_, "SELECT count(*), coalesce(sum(coalesce(file_bytes, length(data))), 0) FROM chunks");
+  ChunkTally t;
+  auto row = st.Step();
+  if (!row.ok()) spdlog::error("store: chunk usage: {}", row.status().ToString());
+  if (!row.ok() || !*row) return t;
+  t.chunks = long(st.Int(0));
+  t.bytes = uint64_t(st.Int(1));
+  return t;
 }
 
 // ---- shared-context observations -------------------------------------------------------------

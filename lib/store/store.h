@@ -12,6 +12,7 @@
 #include <memory>
 #include <mutex>
 #include <optional>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -153,6 +154,18 @@ class Store {
   std::optional<core::Bytes> GetChunk(const std::string& digest) const;
   // false also for a chunk whose file is missing or short, so that it is fetched again.
   bool HasChunk(const std::string& digest) const;
+  // Marks held chunks as used now (a manifest that reuses them): PruneChunks measures age from the
+  // last use, not from when a chunk arrived. Digests not held are ignored.
+  Status TouchChunks(const std::vector<std::string>& digests);
+  struct ChunkTally {
+    long chunks = 0;
+    uint64_t bytes = 0;
+  };
+  // Deletes every chunk last used (stored or touched) before `unused_since_ms` (ms since the epoch),
+  // except those in `keep`; their files go once the deletion is committed. What was deleted.
+  Result<ChunkTally> PruneChunks(int64_t unused_since_ms, const std::set<std::string>& keep);
+  // Chunks held and their bytes (rows and files alike).
+  ChunkTally ChunkUsage() const;
 
   // --- shared-context certainty scores ---------------------------------------------------------
   // Stores (or replaces) one score; keeps only the newest `keep_per_robot` of that robot.

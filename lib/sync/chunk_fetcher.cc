@@ -76,9 +76,31 @@ void ChunkFetcher::Run() {
         Request(t);
         t.last_progress = now;
       }
+    if (options_.chunk_retention_ms > 0 && now >= next_prune_) {
+      PruneChunks();
+      next_prune_ = now + std::chrono::milliseconds(std::max<int64_t>(1, options_.prune_every_ms));
+    }
     lock.lock();
     pending_count_ = pending_.size();
   }
+}
+
+void ChunkFetcher::PruneChunks() {
+  std::set<std::string> keep;  // every chunk a pending transfer holds or still waits for
+  for (const auto& [key, t] : pending_) keep.insert(t.manifest.digests.begin(), t.manifest.digests.end());
+  const int64_t now_ms =
+      std::chrono::duration_cast<std::chrono::milliseconds>(std::chrono::system_clock::now().time_since_epoch()).count();
+  auto pruned = store_->PruneChunks(now_ms - options_.chunk_retention_ms, keep);
+  if (!pruned.ok()) {
+    count_("chunk_prune_failures", 1);
+    spdlog::warn("chunks not pruned: {}", pruned.status().ToString());
+    return;
+  }
+  if (pruned->chunks == 0) return;
+  count_("chunks_pruned", uint64_t(pruned->chunks));
+  count_("chunk_bytes_pruned", pruned->bytes);
+  spdlog::info("pruned {} chunks ({} bytes) unused for {} s", pruned->chunks, pruned->bytes,
+               options_.chunk_retention_ms / 1000);
 }
 
 void ChunkFetcher::HandleManifest(net::ManifestMsg&& m) {
@@ -109,12 +131,18 @@ void ChunkFetcher::HandleManifest(net::ManifestMsg&& m) {
   }
   Transfer t;
   uint64_t reused = 0;
+  std::vector<std::string> held;
   for (size_t i = 0; i < m.digests.size(); i++) {
-    t.positions[m.digests[i]]++;
-    if (store_->HasChunk(m.digests[i])) reused += m.sizes[i], t.chunks_held++;
+    if (t.positions[m.digests[i]]++ > 0) {  // a repeated chunk: as held as its first occurrence
+      if (!t.missing.count(m.digests[i])) reused += m.sizes[i], t.chunks_held++;
+      continue;
+    }
+    if (store_->HasChunk(m.digests[i])) reused += m.sizes[i], t.chunks_held++, held.push_back(m.digests[i]);
     else t.missing.insert(m.digests[i]);
   }
   t.bytes_held = reused;
+  // Reused chunks count as used now, so that retention keeps what the latest versions share.
+  if (Status s = store_->TouchChunks(held); !s.ok()) spdlog::warn("manifest {}: {}", id, s.ToString());
   count_("manifests_received", 1);
   count_("chunk_bytes_reused", reused);
   spdlog::info("manifest {}: {} bytes in {} chunks, {} missing ({} bytes held)", id, m.payload_bytes, m.digests.size(),

@@ -2,6 +2,7 @@
 // chunks the store lacks (from an earlier version or an interrupted transfer), verifies and persists
 // each chunk as it arrives (so a transfer resumes after either side restarts), re-asks when no chunk
 // came for a while, and hands the reassembled envelope to `deliver`, which verifies it like any model.
+// Chunks unused for options.chunk_retention_ms are deleted from the store by the same worker.
 // One worker thread; the On* calls only queue. Thread-safe.
 #pragma once
 
@@ -31,6 +32,11 @@ struct FetcherOptions {
   // With a TransferBook: false = a transfer is done once `deliver` returns; true = whoever `deliver`
   // hands the envelope to verifies it later and reports Done/Failed to the book itself.
   bool deliver_reports_outcome = false;
+  // Chunks are kept so that the next version of a model fetches only what changed, and an
+  // interrupted transfer resumes. One not used (stored, or reused by a manifest) for this long is
+  // deleted, unless a pending transfer needs it; 0 keeps every chunk.
+  int64_t chunk_retention_ms = 0;
+  int64_t prune_every_ms = 10 * 60 * 1000;  // how often the worker looks for such chunks
 };
 
 class ChunkFetcher {
@@ -65,6 +71,7 @@ class ChunkFetcher {
   void HandleChunks(std::vector<net::ChunkMsg>&& chunks);
   void Request(const Transfer& t);
   void Complete(Transfer&& t);
+  void PruneChunks();
 
   net::Bus* bus_;
   store::Store* store_;
@@ -78,6 +85,7 @@ class ChunkFetcher {
   std::deque<std::variant<net::ManifestMsg, net::ChunkMsg>> queue_;
   bool stop_ = false;
   std::map<Key, Transfer> pending_;  // worker thread only (size read under mu_)
+  std::chrono::steady_clock::time_point next_prune_{};  // worker thread only
   size_t pending_count_ = 0;
   std::thread thread_;
 };

@@ -97,6 +97,13 @@ TEST(TransferProgress, TransfersShowsPartialProgressThenDone) {
   ASSERT_EQ(stats.rc, 0) << stats.err;
   ASSERT_TRUE(stats.json.contains("transfers")) << stats.out;
   EXPECT_EQ(stats.json["transfers"]["in_flight"], 0);
+  // The chunks stay for the next version: every byte of the payload, none pruned (7 days).
+  EXPECT_EQ(stats.json["transfers"]["chunk_store"]["bytes"], done["bytes_total"]) << stats.out;
+  EXPECT_EQ(stats.json["transfers"]["chunk_store"]["retention_s"], 7 * 24 * 3600);
+  CmdResult listed = RunCommand({Bin("rmxctl"), "--domain", std::to_string(kDomain), "--robot", "robot-b", "transfers"}, 15);
+  EXPECT_NE(listed.out.find("CHUNK STORE\n  " + std::to_string(done["chunks_total"].get<uint64_t>()) + " chunk(s)"),
+            std::string::npos)
+      << listed.out;
   // And the model is stored.
   CmdResult models = Ctl(kDomain, "robot-b", {"models", "--peer", "bench-a"});
   ASSERT_EQ(models.rc, 0) << models.err;

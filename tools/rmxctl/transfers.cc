@@ -100,6 +100,17 @@ Verb AddTransfers(CLI::App& app, Ctl& ctl) {
                           tools::Megabytes(double(s.value("bytes_queued", uint64_t(0)))) + ")",
                       Ago(s.value("last_request_ms", int64_t(0))), Ago(s.value("last_sent_ms", int64_t(0)))});
     PrintTable({"REQUESTER", "MODEL", "SENT", "QUEUED", "LAST REQUEST", "LAST SENT"}, rows);
+    if (doc.contains("chunk_store")) {  // older daemons do not report it
+      const Json& cs = doc["chunk_store"];
+      const int64_t keep = cs.value("retention_s", int64_t(0));
+      std::cout << "\nCHUNK STORE\n  " << cs.value("chunks", int64_t(0)) << " chunk(s), "
+                << tools::Megabytes(double(cs.value("bytes", uint64_t(0))))
+                << (keep > 0 ? ", each deleted once unused for " +
+                                   (keep >= 86400 ? Fmt(double(keep) / 86400, 1) + " days"
+                                                  : tools::Progress::Duration(double(keep)))
+                             : std::string(", kept (transfer.chunk_retention_s = 0)"))
+                << "\n";
+    }
     return 0;
   };
   return v;

@@ -65,6 +65,7 @@ TEST(Config, FullConfigParsesWithDefaultsApplied) {
   EXPECT_EQ(c.merge_policy, "auto");
   EXPECT_TRUE(c.train_auto);
   EXPECT_TRUE(c.publish_on_train);
+  EXPECT_EQ(c.chunk_retention_s, 7 * 24 * 3600);
   ASSERT_EQ(c.domains.size(), 2u);
   EXPECT_EQ(c.domains.at("color.rgb"), (std::vector<std::string>{"r", "g", "b"}));  // order kept
   EXPECT_EQ(c.domains.at("range.laser"), (std::vector<std::string>{"d"}));
@@ -131,7 +132,8 @@ TEST(Config, SecurityDefaultsOffAndNeedsATeamDirectory) {
 TEST(Config, ExplicitValuesOverrideDefaults) {
   Result<Config> r = ParseConfig(With(R"("domain": 232, "dds_config": "cyclone.xml", "store": "/tmp/a.db",
       "log_level": "debug", "liveliness_lease_ms": 100, "merge": {"policy": "off"},
-      "train": {"auto": false}, "publish": {"on_train": false}, "history": {"keep_versions": 3})"));
+      "train": {"auto": false}, "publish": {"on_train": false}, "history": {"keep_versions": 3},
+      "transfer": {"chunk_retention_s": 0})"));
   ASSERT_TRUE(r.ok()) << r.status().ToString();
   EXPECT_EQ(r->domain, 232);
   EXPECT_EQ(r->dds_config, "cyclone.xml");
@@ -142,6 +144,7 @@ TEST(Config, ExplicitValuesOverrideDefaults) {
   EXPECT_FALSE(r->train_auto);
   EXPECT_FALSE(r->publish_on_train);
   EXPECT_EQ(r->keep_versions, 3);
+  EXPECT_EQ(r->chunk_retention_s, 0);
 }
 
 TEST(Config, LearnerCorrespondenceParsesAndMustHoldNames) {

@@ -581,6 +581,35 @@ TEST_F(StoreTest, AChunkFileThatKeptItsLengthButLostItsBytesIsNotReturnedAndIsWr
   EXPECT_EQ(store->GetChunk(d), big);
 }
 
+TEST_F(StoreTest, PruneChunksDeletesThoseUnusedSinceTheCutoffButNotTouchedOrKeptOnes) {
+  const core::Bytes small = {1, 2, 3}, big(100000, 5), kept(90000, 6), touched(70000, 7);
+  const std::string ds = Digest(small), db = Digest(big), dk = Digest(kept), dt = Digest(touched);
+  auto store = OpenOrDie(Path());
+  ASSERT_TRUE(store);
+  ASSERT_TRUE(store->PutChunks({{ds, small}, {db, big}, {dk, kept}, {dt, touched}}).ok());
+  EXPECT_EQ(store->ChunkUsage().chunks, 4);
+  EXPECT_EQ(store->ChunkUsage().bytes, small.size() + big.size() + kept.size() + touched.size());
+  // As if stored long ago; then a manifest reuses one of them.
+  ASSERT_EQ(RawSql(Path(), "UPDATE chunks SET stored_at_ms = 1000"), "");
+  ASSERT_TRUE(store->TouchChunks({dt, Digest({42})}).ok());  // a digest not held is ignored
+
+  auto pruned = store->PruneChunks(2000, {dk});
+  ASSERT_TRUE(pruned.ok()) << pruned.status().ToString();
+  EXPECT_EQ(pruned->chunks, 2);
+  EXPECT_EQ(pruned->bytes, small.size() + big.size());
+  EXPECT_FALSE(store->HasChunk(ds));
+  EXPECT_FALSE(store->HasChunk(db));
+  EXPECT_FALSE(fs::exists(Path() + ".blobs/chunks/" + db));  // its file went with its row
+  EXPECT_EQ(store->GetChunk(dk), kept);
+  EXPECT_EQ(store->GetChunk(dt), touched);
+  EXPECT_EQ(store->ChunkUsage().chunks, 2);
+  // Nothing older is left: a second pass deletes nothing; a pruned chunk can be stored again.
+  EXPECT_EQ(store->PruneChunks(2000, {})->chunks, 1);  // only `kept`, no longer protected
+  EXPECT_EQ(store->PruneChunks(2000, {})->chunks, 0);
+  ASSERT_TRUE(store->PutChunk(db, big).ok());
+  EXPECT_EQ(store->GetChunk(db), big);
+}
+
 TEST_F(StoreTest, HoldsVersionIsFalseForAVersionWhosePayloadFileIsLost) {
   auto store = OpenOrDie(Path());
   ASSERT_TRUE(store);

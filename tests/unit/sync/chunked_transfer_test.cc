@@ -1,6 +1,7 @@
-// ChunkServer and ChunkFetcher over two in-process buses on domains 75-77 (rmx's loopback config):
-// reassembly into the same envelope, a second version fetching only the chunks that changed, and a
-// transfer resumed from the chunks a store kept when the first fetcher went away.
+// ChunkServer and ChunkFetcher over two in-process buses on domains 74-77 (rmx's loopback config):
+// reassembly into the same envelope, a second version fetching only the chunks that changed, a
+// transfer resumed from the chunks a store kept when the first fetcher went away, and the pruning
+// of chunks nobody uses.
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -11,6 +12,7 @@
 #include <mutex>
 #include <random>
 
+#include "core/checksum.h"
 #include "sync/chunk_fetcher.h"
 #include "sync/chunk_server.h"
 #include "sync/transfer_book.h"
@@ -18,12 +20,13 @@
 namespace rmx::sync {
 namespace {
 
-// ctest runs each test in its own process, two at a time: each test gets its own domain (75..77) so
+// ctest runs each test in its own process, two at a time: each test gets its own domain (74..77) so
 // that two of them never talk to each other's robot-a and robot-b.
 int TestDomain() {
   const std::string name = ::testing::UnitTest::GetInstance()->current_test_info()->name();
   if (name.rfind("Reassembles", 0) == 0) return 75;
   if (name.rfind("AFetcher", 0) == 0) return 76;
+  if (name.rfind("Unused", 0) == 0) return 74;
   return 77;
 }
 
@@ -89,9 +92,9 @@ class ChunkedTransferTest : public ::testing::Test {
     store_.reset();
     std::filesystem::remove_all(dir_);
   }
-  void StartFetcher() {
+  void StartFetcher(FetcherOptions options = FetcherOptions{"robot-b", 300}) {
     fetcher_ = std::make_unique<ChunkFetcher>(
-        bus_b_.get(), store_.get(), FetcherOptions{"robot-b", 300},
+        bus_b_.get(), store_.get(), options,
         [this](const std::string& o, const std::string& l, uint64_t v) {
           std::lock_guard<std::mutex> g(mu_);
           for (const auto& w : delivered_)
@@ -110,6 +113,11 @@ class ChunkedTransferTest : public ::testing::Test {
         &book_);
     std::lock_guard<std::mutex> l(relay_b_.mu);
     relay_b_.fetcher = fetcher_.get();
+  }
+  // Plugs `server` (nullptr: none, requests go unanswered) into robot-a's bus.
+  void PlugServer(ChunkServer* server) {
+    std::lock_guard<std::mutex> l(relay_a_.mu);
+    relay_a_.server = server;
   }
   void StopFetcher() {
     {
@@ -226,6 +234,36 @@ TEST_F(ChunkedTransferTest, AChunkNobodyAskedForIsNotStored) {
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   EXPECT_EQ(Count("chunks_unexpected"), 1u);
   EXPECT_FALSE(store_->HasChunk(std::string(64, 'a')));
+}
+
+TEST_F(ChunkedTransferTest, UnusedChunksArePrunedButNotThoseOfATransferInProgress) {
+  FetcherOptions options{"robot-b", 300};
+  options.chunk_retention_ms = 1;  // every chunk is old by the next pass...
+  options.prune_every_ms = 20;     // ...and passes come often
+  PlugServer(nullptr);             // the fixture's server is replaced below
+  StartFetcher(options);
+  const core::Bytes stale(50000, 9);
+  ASSERT_TRUE(store_->PutChunk(core::Sha256Hex(stale.data(), stale.size()), stale).ok());
+  ASSERT_TRUE(Eventually([&] { return store_->ChunkUsage().chunks == 0; }));
+  EXPECT_EQ(Count("chunks_pruned"), 1u);
+  EXPECT_EQ(Count("chunk_bytes_pruned"), stale.size());
+
+  // A transfer paced to ~0.4 s by the sender's budget: about twenty passes run while its chunks
+  // arrive, and none may take a chunk it has before the model is assembled.
+  const core::WireModel v1 = Model(1, 6 << 20, 4);
+  ServerOptions paced;
+  paced.peer_budget_bytes_per_s = 16 << 20;
+  server_ = std::make_unique<ChunkServer>(bus_a_.get(), paced, [](const std::string&, uint64_t) {});
+  ASSERT_TRUE(server_->Offer(v1).ok());
+  ASSERT_TRUE(Eventually([&] { return fetcher_->Pending() == 1; }));  // asked, nobody answers yet
+  PlugServer(server_.get());
+  ASSERT_TRUE(WaitDelivered(1));
+  EXPECT_EQ(delivered_[0].payload, v1.payload);
+  EXPECT_EQ(Count("chunks_lost"), 0u);
+  EXPECT_EQ(Count("chunk_bytes_received"), v1.payload.size());  // each chunk once
+  // Once it is assembled, its chunks are unused like any other.
+  ASSERT_TRUE(Eventually([&] { return store_->ChunkUsage().chunks == 0; }));
+  EXPECT_EQ(Count("chunk_bytes_pruned"), stale.size() + v1.payload.size());
 }
 
 }  // namespace
