@@ -33,6 +33,17 @@ void Daemon::IntakeModels(const std::vector<core::WireModel>& batch) {
       drop(reason, detail);
       continue;
     }
+    // A repeat of a version held whole under the same checksum (a peer's transient-local copy, sent
+    // again to every reader that joins) is counted before it is hashed or decoded: nothing of it is
+    // kept. A repeat whose held payload file was lost goes on, and the store writes the file back.
+    const auto key = std::make_pair(wire.owner, wire.learner);
+    const auto in_batch = kept.find(key);
+    const bool kept_same = in_batch != kept.end() && in_batch->second.first == wire.version;
+    if (kept_same ? in_batch->second.second == wire.checksum
+                  : store_->HeldChecksum(wire.owner, wire.learner, wire.version) == wire.checksum) {
+      stats_.Inc("models_duplicate");
+      continue;
+    }
     // Verify before decoding anything. Open hashes the envelope; the store trusts that check.
     auto model = core::Open(wire);
     if (!model.ok()) {
@@ -51,16 +62,10 @@ void Daemon::IntakeModels(const std::vector<core::WireModel>& batch) {
       drop(s.code() == Code::kUnsupported ? "newer_schema" : "decode", s.message());
       continue;
     }
-    // A stale or repeated version never replaces what we hold (or what this batch keeps).
-    const auto key = std::make_pair(wire.owner, wire.learner);
-    const auto in_batch = kept.find(key);
-    std::optional<std::string> held_checksum;  // of this very version, in the batch or the store
-    if (in_batch != kept.end() && in_batch->second.first == wire.version) held_checksum = in_batch->second.second;
-    else if (auto same = store_->GetModel(wire.owner, wire.learner, wire.version); same.ok())
-      held_checksum = same->wire.checksum;
-    if (held_checksum) {
-      if (*held_checksum == wire.checksum) stats_.Inc("models_duplicate");
-      else drop("conflict", "version already held with another checksum");
+    // A stale version, or this version under another checksum, never replaces what we hold (or what
+    // this batch keeps).
+    if (kept_same || store_->HeldChecksum(wire.owner, wire.learner, wire.version)) {
+      drop("conflict", "version already held with another checksum");
       continue;
     }
     if ((in_batch != kept.end() && in_batch->second.first > wire.version) ||

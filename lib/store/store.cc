@@ -662,6 +662,18 @@ bool Store::HoldsVersion(const std::string& owner, const std::string& learner, u
   return st.IsNull(2) || model_files_->Holds(st.Text(1), uint64_t(st.Int(2)));
 }
 
+std::optional<std::string> Store::HeldChecksum(const std::string& owner, const std::string& learner,
+                                               uint64_t version) const {
+  std::lock_guard<std::mutex> lock(mu_);
+  Stmt st(db_, "SELECT checksum, file_bytes FROM models WHERE owner = ?1 AND learner = ?2 AND version = ?3");
+  auto found = st.Bind(owner, learner, version).Step();
+  if (!found.ok()) spdlog::error("store: held checksum {}: {}", core::ModelId(owner, learner, version), found.status().ToString());
+  if (!found.ok() || !*found) return std::nullopt;
+  std::string checksum = st.Text(0);
+  if (!st.IsNull(1) && !model_files_->Holds(checksum, uint64_t(st.Int(1)))) return std::nullopt;
+  return checksum;
+}
+
 uint64_t Store::MaxVersion(const std::string& owner, const std::string& learner) const {
   std::lock_guard<std::mutex> lock(mu_);
   Stmt st(db_, "SELECT coalesce(max(version), 0) FROM models WHERE owner = ?1 AND learner = ?2");

@@ -107,6 +107,10 @@ class Store {
   // has one) is there with its length: what need not be fetched again. false for a version whose
   // file a power loss took, so that a chunked transfer brings it back.
   bool HoldsVersion(const std::string& owner, const std::string& learner, uint64_t version) const;
+  // The checksum of this very version when it is stored whole (its payload file, if any, there with
+  // its length), without reading the payload; nullopt otherwise. What tells a repeat from a new model.
+  std::optional<std::string> HeldChecksum(const std::string& owner, const std::string& learner,
+                                          uint64_t version) const;
   // Deletes every version of (owner, learner) but the newest `keep` (keep >= 1); returns how many.
   Result<long> PruneVersions(const std::string& owner, const std::string& learner, long keep);
   // The latest version of every (owner, learner); owner "" = all owners.

@@ -3,8 +3,8 @@
 // kind's validation (decode + checks + Cholesky of every covariance), and the store commit (one model;
 // and a batch of received ones in one transaction, as rmxd's intake stores what queued up). Each stage
 // as MB/s of the envelope, over repeats, for the transfer sizes. Shows which stage bounds the transfer.
-// The last line adds up what one received model costs (Open, validation, its share of a batch commit):
-// the most one intake thread can take, before DDS has delivered anything.
+// Then what one received model costs (Open, validation, its share of a batch commit): the most one
+// intake thread can take, before DDS has delivered anything; and what a repeat of a held version costs.
 #include <algorithm>
 #include <chrono>
 #include <filesystem>
@@ -55,7 +55,7 @@ Status RunIntake(const BenchOptions& o) {
     progress.Next(std::string(sz.name) + ", " + std::to_string(o.repeats) + " repeat(s)");
     RMX_ASSIGN_OR_RETURN(core::Model model, tools::SyntheticPropertyModel({"bench-a", "intake", 1, sz.bytes, 7, 0}));
     const double mb = double(core::Seal(model).ByteSize()) / 1e6;
-    std::vector<double> sha, open, cbor, validate, put, batch, ceiling;
+    std::vector<double> sha, open, cbor, validate, put, batch, ceiling, repeat, repeat_before;
     for (int r = 0; r < o.repeats; r++) {
       model.version = version++;
       const core::WireModel wire = core::Seal(model);
@@ -89,6 +89,19 @@ Status RunIntake(const BenchOptions& o) {
       for (const auto& res : results) RMX_RETURN_IF_ERROR(res);
       batch.push_back(mb * kBatch / t_batch * 1e3);
       ceiling.push_back(mb / (t_open + t_val + t_batch / kBatch) * 1e3);
+      // A repeat of the version just stored (what every joining reader is sent again): rmxd looks up
+      // the held checksum; until 2026-12 it opened, validated and read the held version first.
+      RMX_ASSIGN_OR_RETURN(double t_held, TimeMs([&] {
+        return store->HeldChecksum(wire.owner, wire.learner, wire.version) == wire.checksum
+                   ? Status::Ok() : Status::Internal("the stored version is not found");
+      }));
+      RMX_ASSIGN_OR_RETURN(double t_full, TimeMs([&]() -> Status {
+        RMX_ASSIGN_OR_RETURN(core::Model again, core::Open(wire));
+        RMX_RETURN_IF_ERROR(registry.Validate(again));
+        return store->GetModel(wire.owner, wire.learner, wire.version).status();
+      }));
+      repeat.push_back(t_held * 1e3);
+      repeat_before.push_back(t_full * 1e3);
     }
     const std::string n = sz.name;
     Report(so, "intake", "sha256 " + n, Summarize(sha), "MB/s");
@@ -98,6 +111,8 @@ Status RunIntake(const BenchOptions& o) {
     Report(so, "intake", "store put (commit) " + n, Summarize(put), "MB/s");
     Report(so, "intake", "store put, batch of received (<= 8, 32 MiB) " + n, Summarize(batch), "MB/s");
     Report(so, "intake", "one thread: open+validate+batch put " + n, Summarize(ceiling), "MB/s");
+    Report(so, "intake", "repeat recognised (held checksum) " + n, Summarize(repeat), "us");
+    Report(so, "intake", "repeat, open+validate+read first (old) " + n, Summarize(repeat_before), "us");
   }
   progress.Finish();
   return Status::Ok();

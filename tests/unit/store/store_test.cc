@@ -610,10 +610,11 @@ TEST_F(StoreTest, PruneChunksDeletesThoseUnusedSinceTheCutoffButNotTouchedOrKept
   EXPECT_EQ(store->GetChunk(db), big);
 }
 
-TEST_F(StoreTest, HoldsVersionIsFalseForAVersionWhosePayloadFileIsLost) {
+TEST_F(StoreTest, HoldsVersionAndHeldChecksumAreFalseForAVersionWhosePayloadFileIsLost) {
   auto store = OpenOrDie(Path());
   ASSERT_TRUE(store);
   EXPECT_FALSE(store->HoldsVersion("robot-b", "color", 1));
+  EXPECT_FALSE(store->HeldChecksum("robot-b", "color", 1).has_value());
   const auto small = MakeWire("robot-b", "shape", 2), big = MakeWire("robot-b", "color", 2, Pattern(50000, 1));
   ASSERT_TRUE(store->PutModel(small, false, "received").ok());
   ASSERT_TRUE(store->PutModel(big, false, "received").ok());
@@ -621,9 +622,13 @@ TEST_F(StoreTest, HoldsVersionIsFalseForAVersionWhosePayloadFileIsLost) {
   EXPECT_TRUE(store->HoldsVersion("robot-b", "color", 2));
   EXPECT_TRUE(store->HoldsVersion("robot-b", "color", 1));   // a newer one is held
   EXPECT_FALSE(store->HoldsVersion("robot-b", "color", 3));  // only an older one
+  EXPECT_EQ(store->HeldChecksum("robot-b", "shape", 2), small.checksum);
+  EXPECT_EQ(store->HeldChecksum("robot-b", "color", 2), big.checksum);
+  EXPECT_FALSE(store->HeldChecksum("robot-b", "color", 1).has_value());  // that very version only
   fs::remove(Path() + ".blobs/models/" + big.checksum);
   EXPECT_FALSE(store->HoldsVersion("robot-b", "color", 2));
   EXPECT_TRUE(store->HoldsVersion("robot-b", "color", 1));
+  EXPECT_FALSE(store->HeldChecksum("robot-b", "color", 2).has_value());  // so a repeat repairs it
 }
 
 TEST_F(StoreTest, TheSameLargeEnvelopeTwiceInOneBatchIsStoredOnce) {
