@@ -38,9 +38,12 @@ void Daemon::IntakeModels(const std::vector<core::WireModel>& batch) {
     // kept. A repeat whose held payload file was lost goes on, and the store writes the file back.
     const auto key = std::make_pair(wire.owner, wire.learner);
     const auto in_batch = kept.find(key);
-    const bool kept_same = in_batch != kept.end() && in_batch->second.first == wire.version;
-    if (kept_same ? in_batch->second.second == wire.checksum
-                  : store_->HeldChecksum(wire.owner, wire.learner, wire.version) == wire.checksum) {
+    // Of this very version, in the batch or the store (which this loop does not change).
+    const std::optional<std::string> held_checksum =
+        in_batch != kept.end() && in_batch->second.first == wire.version
+            ? std::optional<std::string>(in_batch->second.second)
+            : store_->HeldChecksum(wire.owner, wire.learner, wire.version);
+    if (held_checksum == wire.checksum) {
       stats_.Inc("models_duplicate");
       continue;
     }
@@ -64,7 +67,7 @@ void Daemon::IntakeModels(const std::vector<core::WireModel>& batch) {
     }
     // A stale version, or this version under another checksum, never replaces what we hold (or what
     // this batch keeps).
-    if (kept_same || store_->HeldChecksum(wire.owner, wire.learner, wire.version)) {
+    if (held_checksum) {
       drop("conflict", "version already held with another checksum");
       continue;
     }
