@@ -34,7 +34,7 @@ void Transfer::Attach(net::Bus* bus) {
   sync::FetcherOptions fo;
   fo.robot_id = config_.robot_id;
   fo.deliver_reports_outcome = true;  // deliver_ posts to the intake, which reports through Verify
-  fo.chunk_retention_ms = config_.chunk_retention_s > 0 ? config_.chunk_retention_s * 1000 : 0;
+  fo.chunk_retention_ms = config_.chunk_retention_s * 1000;  // 0 keeps every chunk
   auto fetcher = std::make_unique<sync::ChunkFetcher>(bus, store_, fo, held, deliver_, count, &book_);
   std::lock_guard<std::mutex> lock(mu_);
   server_ = std::move(server);

@@ -651,15 +651,7 @@ Result<StoredModel> Store::GetModel(const std::string& owner, const std::string&
 }
 
 bool Store::HoldsVersion(const std::string& owner, const std::string& learner, uint64_t version) const {
-  std::lock_guard<std::mutex> lock(mu_);
-  Stmt st(db_, "SELECT version, checksum, file_bytes FROM models WHERE owner = ?1 AND learner = ?2 "
-               "ORDER BY version DESC LIMIT 1");
-  auto found = st.Bind(owner, learner).Step();
-  if (!found.ok()) spdlog::error("store: holds {}: {}", core::ModelId(owner, learner, version), found.status().ToString());
-  if (!found.ok() || !*found) return false;
-  const uint64_t max = uint64_t(st.Int(0));
-  if (max != version) return max > version;
-  return st.IsNull(2) || model_files_->Holds(st.Text(1), uint64_t(st.Int(2)));
+  return MaxVersion(owner, learner) > version || HeldChecksum(owner, learner, version).has_value();
 }
 
 std::optional<std::string> Store::HeldChecksum(const std::string& owner, const std::string& learner,

@@ -248,8 +248,8 @@ TEST_F(ChunkedTransferTest, UnusedChunksArePrunedButNotThoseOfATransferInProgres
   EXPECT_EQ(Count("chunks_pruned"), 1u);
   EXPECT_EQ(Count("chunk_bytes_pruned"), stale.size());
 
-  // A transfer paced to ~0.4 s by the sender's budget: about twenty passes run while its chunks
-  // arrive, and none may take a chunk it has before the model is assembled.
+  // A transfer paced by the sender's budget (6 MB at 16 MB/s) while a pass may run every 20 ms: none
+  // may take a chunk it has before the model is assembled (without that protection this test fails).
   const core::WireModel v1 = Model(1, 6 << 20, 4);
   ServerOptions paced;
   paced.peer_budget_bytes_per_s = 16 << 20;
