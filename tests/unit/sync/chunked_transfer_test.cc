@@ -244,9 +244,11 @@ TEST_F(ChunkedTransferTest, UnusedChunksArePrunedButNotThoseOfATransferInProgres
   StartFetcher(options);
   const core::Bytes stale(50000, 9);
   ASSERT_TRUE(store_->PutChunk(core::Sha256Hex(stale.data(), stale.size()), stale).ok());
-  ASSERT_TRUE(Eventually([&] { return store_->ChunkUsage().chunks == 0; }));
+  // The pass deletes the rows before it counts them: wait on the count, then look at the table.
+  ASSERT_TRUE(Eventually([&] { return Count("chunks_pruned") >= 1; }));
   EXPECT_EQ(Count("chunks_pruned"), 1u);
   EXPECT_EQ(Count("chunk_bytes_pruned"), stale.size());
+  EXPECT_EQ(store_->ChunkUsage().chunks, 0);
 
   // A transfer paced by the sender's budget (6 MB at 16 MB/s) while a pass may run every 20 ms: none
   // may take a chunk it has before the model is assembled (without that protection this test fails).
@@ -262,8 +264,9 @@ TEST_F(ChunkedTransferTest, UnusedChunksArePrunedButNotThoseOfATransferInProgres
   EXPECT_EQ(Count("chunks_lost"), 0u);
   EXPECT_EQ(Count("chunk_bytes_received"), v1.payload.size());  // each chunk once
   // Once it is assembled, its chunks are unused like any other.
-  ASSERT_TRUE(Eventually([&] { return store_->ChunkUsage().chunks == 0; }));
+  ASSERT_TRUE(Eventually([&] { return Count("chunk_bytes_pruned") >= stale.size() + v1.payload.size(); }));
   EXPECT_EQ(Count("chunk_bytes_pruned"), stale.size() + v1.payload.size());
+  EXPECT_EQ(store_->ChunkUsage().chunks, 0);
 }
 
 }  // namespace
