@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numeric>
+#include <set>
 #include <opencv2/core.hpp>
 #include <opencv2/core/eigen.hpp>
 #include <opencv2/ml.hpp>
@@ -210,8 +211,9 @@ Result<PropertyRegion> DecodeRegion(const core::Json& j, long dims, int64_t max_
   return r;
 }
 
-// kCorrupt for anything that does not decode or is inconsistent.
-Result<Decoded> DecodePayload(const core::Bytes& payload) {
+// kCorrupt for anything that does not decode or is inconsistent. With `keep_regions` false each
+// region is checked and let go: a validation needs memory for one region, not for the whole model.
+Result<Decoded> DecodePayload(const core::Bytes& payload, bool keep_regions) {
   RMX_ASSIGN_OR_RETURN(core::Json j, core::FromCbor(payload));
   Decoded d;
   RMX_ASSIGN_OR_RETURN(d.inputs, core::StringsField(j, "inputs"));
@@ -224,13 +226,24 @@ Result<Decoded> DecodePayload(const core::Bytes& payload) {
     return Status::Corrupt("components " + std::to_string(components) + " is out of range");
   RMX_ASSIGN_OR_RETURN(const core::Json* props, core::Field(j, "properties"));
   if (!props->is_array()) return Status::Corrupt("properties is not an array");
+  std::set<std::string> names;
   for (const auto& pj : *props) {
     RMX_ASSIGN_OR_RETURN(PropertyRegion r, DecodeRegion(pj, long(d.inputs.size()), components));
-    for (const auto& other : d.regions)
-      if (other.name == r.name) return Status::Corrupt("property '" + r.name + "' appears twice");
-    d.regions.push_back(std::move(r));
+    if (!names.insert(r.name).second) return Status::Corrupt("property '" + r.name + "' appears twice");
+    if (keep_regions) d.regions.push_back(std::move(r));
   }
   return d;
+}
+
+// The payload of `model`, checked against its envelope (kind, schema, feature space).
+Result<Decoded> DecodeModel(const core::Model& model, bool keep_regions) {
+  RMX_RETURN_IF_ERROR(CheckKindAndSchema(model, kPropertyKind, kPropertySchema));
+  auto decoded = DecodePayload(model.payload, keep_regions);
+  if (!decoded.ok()) return decoded.status().Annotate("property model");
+  if (decoded->inputs != model.feature_space)
+    return Status::Corrupt("property model: payload inputs " + JoinNames(decoded->inputs) +
+                           " differ from its feature space " + JoinNames(model.feature_space));
+  return decoded;
 }
 
 }  // namespace
@@ -371,17 +384,12 @@ Result<core::Model> PropertyLearner::Snapshot() const {
 }
 
 Status PropertyLearner::Restore(const core::Model& model) {
-  RMX_RETURN_IF_ERROR(CheckKindAndSchema(model, kPropertyKind, kPropertySchema));
-  auto decoded = DecodePayload(model.payload);
-  if (!decoded.ok()) return decoded.status().Annotate("property model");
-  if (decoded->inputs != model.feature_space)
-    return Status::Corrupt("property model: payload inputs " + JoinNames(decoded->inputs) +
-                           " differ from its feature space " + JoinNames(model.feature_space));
-  if (!ctx_.inputs.empty() && decoded->inputs != ctx_.inputs)
-    return Status::InvalidArgument("property model's feature space " + JoinNames(decoded->inputs) +
+  RMX_ASSIGN_OR_RETURN(Decoded decoded, DecodeModel(model, /*keep_regions=*/true));
+  if (!ctx_.inputs.empty() && decoded.inputs != ctx_.inputs)
+    return Status::InvalidArgument("property model's feature space " + JoinNames(decoded.inputs) +
                                    " does not match this learner's inputs " + JoinNames(ctx_.inputs));
-  inputs_ = std::move(decoded->inputs);
-  regions_ = std::move(decoded->regions);
+  inputs_ = std::move(decoded.inputs);
+  regions_ = std::move(decoded.regions);
   names_.clear();
   for (const auto& r : regions_) names_.push_back(r.name);
   provenance_ = model.provenance;
@@ -418,6 +426,9 @@ KindInfo PropertyLearnerKind() {
     return std::make_unique<PropertyLearner>(
         ctx, PropertyLearnerOptions{int(o.GetInt("components")), o.GetNumber("regularization")});
   };
+  // Restore's checks, region by region, keeping none: a received 128 MB model is validated in the
+  // memory of one property instead of three copies of the model (docs/performance.md, run 8).
+  k.validate = [](const core::Model& model) { return DecodeModel(model, /*keep_regions=*/false).status(); };
   return k;
 }
 

@@ -43,6 +43,7 @@ Status Registry::Validate(const core::Model& model) const {
   if (model.schema > info->schema)
     return Status::Unsupported("kind '" + model.kind + "' schema " + std::to_string(model.schema) +
                                " is newer than this build's " + std::to_string(info->schema));
+  if (info->validate) return info->validate(model);
   LearnerContext ctx;
   ctx.name = model.learner;
   ctx.inputs = {};

@@ -37,6 +37,9 @@ struct KindInfo {
   MappingMethod mapping = MappingMethod::kNone;
   std::vector<core::OptionSpec> options;
   std::function<std::unique_ptr<Learner>(const LearnerContext&, const core::Options&)> create;
+  // Optional: the checks a scratch learner's Restore makes, without building the learner (less
+  // memory for a large model). Registry::Validate uses it when set, Restore otherwise.
+  std::function<Status(const core::Model&)> validate;
 };
 
 class Registry {

@@ -341,6 +341,8 @@ TEST(PropertyLearner, RestoreRefusesBadModelsAndLeavesTheLearnerUnchanged) {
        }(),
        Code::kInvalidArgument},
   };
+  Registry registry;
+  RegisterBuiltinKinds(registry);
   for (const auto& [what, model, code] : cases) {
     SCOPED_TRACE(what);
     const Status s = l.Restore(model);
@@ -348,7 +350,16 @@ TEST(PropertyLearner, RestoreRefusesBadModelsAndLeavesTheLearnerUnchanged) {
     EXPECT_FALSE(s.message().empty());
     EXPECT_EQ(l.Properties(), (std::vector<std::string>{"green"}));
     EXPECT_EQ(*l.Memberships(Eigen::Vector3d(.15, .75, .1)), before);
+    // A peer's property model is validated without building a learner: the same verdict, word for
+    // word, as a scratch learner's Restore (which has no configured inputs to compare with). The
+    // registry itself answers for another kind or a newer schema.
+    if (model.kind != "property" || model.schema > 1) continue;
+    PropertyLearner scratch = Make({});
+    const Status restored = scratch.Restore(model), validated = registry.Validate(model);
+    EXPECT_EQ(validated.code(), restored.code()) << validated.ToString();
+    EXPECT_EQ(validated.message(), restored.message());
   }
+  EXPECT_TRUE(registry.Validate(good).ok());
   EXPECT_TRUE(l.Restore(good).ok());  // and the untouched model restores fine
   EXPECT_EQ(l.Properties(), (std::vector<std::string>{"red", "blue"}));
 }
