@@ -71,7 +71,7 @@ Daemon::Daemon(core::Config config, std::unique_ptr<store::Store> store, std::un
   transfer_ = std::make_unique<Transfer>(config_, store_.get(), &stats_, [this](core::WireModel&& w) {
     std::vector<core::WireModel> one;
     one.push_back(std::move(w));
-    control_->Post([this, one = std::move(one)] { transfer_->Verify(one[0], [&] { IntakeModels(one); }); });
+    control_->Post([this, one = std::move(one)]() mutable { transfer_->Verify(one[0], [&] { IntakeModels(one); }); });
   });
 }
 

@@ -56,7 +56,7 @@ class Daemon : public net::BusHandler {
 
   // Model intake (model_intake.cc, control executor): verify, validate and deduplicate each model,
   // store the batch's survivors in one transaction, count and log each, then offer them to learners.
-  void IntakeModels(const std::vector<core::WireModel>& batch);
+  void IntakeModels(std::vector<core::WireModel>& batch);  // payloads move out and back
   void DropModel(const core::WireModel& wire, const std::string& reason, const std::string& detail);
   void MergeReceived(const core::Model& peer);  // learn executor
   // Learn executor helpers.

@@ -15,14 +15,15 @@ void Daemon::DropModel(const core::WireModel& wire, const std::string& reason, c
                wire.ByteSize(), reason, detail);
 }
 
-void Daemon::IntakeModels(const std::vector<core::WireModel>& batch) {
+void Daemon::IntakeModels(std::vector<core::WireModel>& batch) {
   // Each model on its own first: a bad one is dropped and counted and stops no other.
   std::vector<const core::WireModel*> keep;
   std::vector<core::Model> opened;
   // What this batch already keeps per (owner, learner): its highest version and that one's checksum,
   // so that a repeat or an older version later in the same batch is judged as if it were stored.
   std::map<std::pair<std::string, std::string>, std::pair<uint64_t, std::string>> kept;
-  for (const core::WireModel& wire : batch) {
+  const bool merge = config_.merge_policy == "auto";
+  for (core::WireModel& wire : batch) {
     auto drop = [&](const std::string& reason, const std::string& detail) { DropModel(wire, reason, detail); };
     if (wire.owner == config_.robot_id) {
       drop("own_robot_id", "a peer publishes under our robot id");
@@ -47,8 +48,10 @@ void Daemon::IntakeModels(const std::vector<core::WireModel>& batch) {
       stats_.Inc("models_duplicate");
       continue;
     }
-    // Verify before decoding anything. Open hashes the envelope; the store trusts that check.
-    auto model = core::Open(wire);
+    // Verify before decoding anything. Open hashes the envelope; the store trusts that check. The
+    // payload moves into the model (no copy); a drop hands it back first, and so does a kept model,
+    // for the store.
+    auto model = core::OpenTakingPayload(wire);
     if (!model.ok()) {
       const auto& s = model.status();
       drop(s.code() == Code::kUnsupported                          ? "newer_schema"
@@ -57,26 +60,32 @@ void Daemon::IntakeModels(const std::vector<core::WireModel>& batch) {
            s.message());
       continue;
     }
+    auto drop_opened = [&](const std::string& reason, const std::string& detail) {
+      wire.payload = std::move(model->payload);
+      drop(reason, detail);
+    };
     if (!registry_.Find(wire.kind)) {
-      drop("unknown_kind", "kind '" + wire.kind + "' is not known to this build");
+      drop_opened("unknown_kind", "kind '" + wire.kind + "' is not known to this build");
       continue;
     }
     if (Status s = registry_.Validate(*model); !s.ok()) {
-      drop(s.code() == Code::kUnsupported ? "newer_schema" : "decode", s.message());
+      drop_opened(s.code() == Code::kUnsupported ? "newer_schema" : "decode", s.message());
       continue;
     }
     // A stale version, or this version under another checksum, never replaces what we hold (or what
     // this batch keeps).
     if (held_checksum) {
-      drop("conflict", "version already held with another checksum");
+      drop_opened("conflict", "version already held with another checksum");
       continue;
     }
     if ((in_batch != kept.end() && in_batch->second.first > wire.version) ||
         store_->MaxVersion(wire.owner, wire.learner) > wire.version) {
-      drop("stale", "a newer version is held");
+      drop_opened("stale", "a newer version is held");
       continue;
     }
     kept[key] = {wire.version, wire.checksum};
+    if (merge) wire.payload = model->payload;  // the merge gets the model, the store the wire
+    else wire.payload = std::move(model->payload);
     keep.push_back(&wire);
     opened.push_back(std::move(model).value());
   }
@@ -93,7 +102,7 @@ void Daemon::IntakeModels(const std::vector<core::WireModel>& batch) {
     stats_.Inc("models_received");
     spdlog::info("received model {} ({} bytes, kind {})", core::ModelId(wire.owner, wire.learner, wire.version),
                  wire.ByteSize(), wire.kind);
-    if (config_.merge_policy == "auto")
+    if (merge)
       learn_->Post([this, m = std::move(opened[i])] { MergeReceived(m); });
   }
 }

@@ -74,7 +74,10 @@ WireModel Seal(const Model& m) {
   return w;
 }
 
-Result<Model> Open(const WireModel& w) {
+namespace {
+
+// Open's checks and meta decoding; the payload is left to the caller.
+Result<Model> OpenMeta(const WireModel& w) {
   const std::string id = ModelId(w.owner, w.learner, w.version);
   if (ComputeChecksum(w) != w.checksum) return Status::Corrupt(id + ": checksum mismatch");
   auto fail = [&](const Status& s) { return s.Annotate(id + ": meta"); };
@@ -92,7 +95,6 @@ Result<Model> Open(const WireModel& w) {
   m.kind = w.kind;
   m.version = w.version;
   m.schema = w.schema;
-  m.payload = w.payload;
   auto features = StringsField(meta, "features");
   if (!features.ok()) return fail(features.status());
   m.feature_space = std::move(features).value();
@@ -101,6 +103,21 @@ Result<Model> Open(const WireModel& w) {
   auto prov = ProvenanceFromJson(**prov_json);
   if (!prov.ok()) return fail(prov.status());
   m.provenance = std::move(prov).value();
+  return m;
+}
+
+}  // namespace
+
+Result<Model> Open(const WireModel& w) {
+  RMX_ASSIGN_OR_RETURN(Model m, OpenMeta(w));
+  m.payload = w.payload;
+  return m;
+}
+
+Result<Model> OpenTakingPayload(WireModel& w) {
+  RMX_ASSIGN_OR_RETURN(Model m, OpenMeta(w));
+  m.payload = std::move(w.payload);
+  w.payload.clear();
   return m;
 }
 

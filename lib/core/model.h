@@ -73,6 +73,10 @@ std::string ComputeChecksum(const WireModel& wire);
 // Verifies the checksum, then decodes meta. Returns kCorrupt when the checksum does not match or meta
 // does not decode, kUnsupported when meta is of a newer envelope version than this build knows.
 Result<Model> Open(const WireModel& wire);
+// Open without copying the payload: on success it is moved from `wire` into the model (wire.payload
+// is left empty); on failure `wire` is unchanged. For a receiver that needs the bytes in one place
+// at a time (a copy of a large model is as many bytes of fresh memory).
+Result<Model> OpenTakingPayload(WireModel& wire);
 
 // "owner/learner@version"
 std::string ModelId(const std::string& owner, const std::string& learner, uint64_t version);

@@ -159,6 +159,22 @@ TEST(ModelOpen, FlippedPayloadByteIsCorrupt) {
   EXPECT_TRUE(IsError(Open(w), Code::kCorrupt, "robot-a/color@7: checksum mismatch"));
 }
 
+TEST(ModelOpen, TakingThePayloadMovesItOnlyWhenTheModelOpens) {
+  WireModel w = Seal(MakeModel());
+  const Bytes payload = w.payload;
+  Result<Model> m = OpenTakingPayload(w);
+  ASSERT_TRUE(m.ok()) << m.status().ToString();
+  EXPECT_EQ(m->payload, payload);
+  EXPECT_TRUE(w.payload.empty());
+  EXPECT_EQ(m->feature_space, Open(Seal(MakeModel()))->feature_space);
+
+  WireModel bad = Seal(MakeModel());
+  bad.payload[0] ^= 0x80;
+  const Bytes flipped = bad.payload;
+  EXPECT_TRUE(IsError(OpenTakingPayload(bad), Code::kCorrupt, "checksum mismatch"));
+  EXPECT_EQ(bad.payload, flipped);  // a model that does not open keeps its bytes
+}
+
 TEST(ModelOpen, FlippedMetaByteIsCorrupt) {
   WireModel w = Seal(MakeModel());
   w.meta[w.meta.size() / 2] ^= 0x01;
