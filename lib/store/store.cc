@@ -913,7 +913,7 @@ Status Store::PutChunks(const std::vector<std::pair<std::string, core::Bytes>>& 
   }).Annotate("put " + std::to_string(chunks.size()) + " chunks");
 }
 
-std::optional<core::Bytes> Store::GetChunk(const std::string& digest) const {
+std::optional<core::Bytes> Store::GetChunk(const std::string& digest, bool verify) const {
   std::lock_guard<std::mutex> lock(mu_);
   Stmt st(db_, "SELECT data, file_bytes FROM chunks WHERE digest = ?1");
   auto found = st.Bind(digest).Step();
@@ -927,7 +927,7 @@ std::optional<core::Bytes> Store::GetChunk(const std::string& digest) const {
   }
   // A file can keep its length and lose its bytes in a power loss: the digest tells (one SHA-256 of
   // what a chunked transfer assembles; the model's own checksum would only say that some chunk is bad).
-  if (core::Sha256Hex(data->data(), data->size()) != digest) {
+  if (verify && core::Sha256Hex(data->data(), data->size()) != digest) {
     spdlog::error("store: get chunk {}: its file does not match its digest", digest);
     return std::nullopt;
   }

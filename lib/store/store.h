@@ -154,8 +154,9 @@ class Store {
   // Several (digest, data) in one transaction.
   Status PutChunks(const std::vector<std::pair<std::string, core::Bytes>>& chunks);
   // nullopt when not held, or when its file is missing, short or does not match the digest (logged):
-  // the caller fetches it again, and PutChunks writes the file anew.
-  std::optional<core::Bytes> GetChunk(const std::string& digest) const;
+  // the caller fetches it again, and PutChunks writes the file anew. `verify` false skips the digest
+  // check: for a chunk whose bytes were checked against it moments ago, before PutChunks wrote them.
+  std::optional<core::Bytes> GetChunk(const std::string& digest, bool verify = true) const;
   // false also for a chunk whose file is missing or short, so that it is fetched again.
   bool HasChunk(const std::string& digest) const;
   // Marks held chunks as used now (a manifest that reuses them): PruneChunks measures age from the

@@ -201,6 +201,7 @@ void ChunkFetcher::HandleChunks(std::vector<net::ChunkMsg>&& chunks) {
     count_("chunk_bytes_received", data.size());
     for (auto& [k, t] : pending_)
       if (t.missing.erase(digest)) {
+        t.received.insert(digest);
         t.last_progress = now;
         const uint64_t n = t.positions[digest];
         t.chunks_held += n;
@@ -230,7 +231,9 @@ void ChunkFetcher::Complete(Transfer&& t) {
   core::WireModel w{m.owner, m.learner, m.kind, m.version, m.schema, m.checksum, m.meta, {}, m.signature};  // payload from the chunks
   w.payload.reserve(m.payload_bytes);
   for (const auto& d : m.digests) {
-    auto chunk = store_->GetChunk(d);
+    // A chunk that arrived in this transfer was checked as it came; one held from before is checked
+    // now, so that a file that lost its bytes is fetched again rather than failing every assembly.
+    auto chunk = store_->GetChunk(d, /*verify=*/t.received.count(d) == 0);
     if (!chunk) {  // cannot happen unless the store lost it: fetch again
       count_("chunks_lost", 1);
       Transfer again = std::move(t);

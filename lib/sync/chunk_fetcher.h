@@ -62,6 +62,7 @@ class ChunkFetcher {
     net::ManifestMsg manifest;
     std::set<std::string> missing;
     std::map<std::string, uint64_t> positions;  // digest -> how often it occurs in the payload
+    std::set<std::string> received;  // arrived during this transfer, checked against their digests
     uint64_t bytes_held = 0, chunks_held = 0;   // counted per position
     std::chrono::steady_clock::time_point last_progress;
   };
