@@ -16,6 +16,9 @@ void KeepFreedMemoryForReuse(size_t keep_bytes) {
   mallopt(M_MMAP_MAX, 0);                         // no per-block mmap: large blocks come from the heap
   mallopt(M_TRIM_THRESHOLD, int(keep_bytes));     // return free heap above this much to the system
   mallopt(M_TOP_PAD, 64 << 20);                   // grow the heap in 64 MiB steps, not one page at a time
+  // One arena for every thread: a thread's own arena cannot hold a block above 64 MiB, and glibc then
+  // maps it afresh whatever M_MMAP_MAX says (a 128 MB payload assembled on the chunk fetcher's thread).
+  mallopt(M_ARENA_MAX, 1);
 #else
   (void)keep_bytes;
 #endif

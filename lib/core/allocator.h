@@ -12,7 +12,10 @@ namespace rmx::core {
 // anew. On this project's VM a page fault costs more than copying the page: the receiver's decode and
 // validation ran at ≈ 60 MB/s instead of ≈ 350 MB/s (docs/performance.md, `rmx-bench intake`). This
 // serves large blocks from the heap and keeps up to `keep_bytes` of freed heap for reuse (what lies
-// above it is still returned to the system). Call once, first thing in main(), before any thread starts.
+// above it is still returned to the system). All threads share that one heap: a thread's own arena
+// holds no block above 64 MiB and glibc maps such a block afresh for it regardless (run 9 of
+// docs/performance.md: a 128 MB model assembled on the chunk fetcher's thread). Call once, first
+// thing in main(), before any thread starts.
 void KeepFreedMemoryForReuse(size_t keep_bytes = size_t(512) << 20);
 
 // Page faults again: glibc (2.35+) can ask the kernel for transparent huge pages for the heap
