@@ -51,7 +51,7 @@ bool BlobDir::ValidName(const std::string& name) {
   return true;
 }
 
-Result<BlobDir> BlobDir::Open(std::string dir) {
+Result<BlobDir> BlobDir::Open(std::string dir, uint64_t evict_min_bytes) {
   const bool created = ::mkdir(dir.c_str(), 0755) == 0;
   if (!created && errno != EEXIST) return Status::Io(ErrnoText("create " + dir, errno));
   struct stat st {};
@@ -63,24 +63,42 @@ Result<BlobDir> BlobDir::Open(std::string dir) {
     const std::string parent = slash == std::string::npos ? "." : slash == 0 ? "/" : dir.substr(0, slash);
     RMX_RETURN_IF_ERROR(SyncPath(parent, O_RDONLY | O_DIRECTORY));
   }
-  return BlobDir(std::move(dir));
+  return BlobDir(std::move(dir), evict_min_bytes);
+}
+
+void BlobDir::EvictPrevious(const std::string& path) const {
+  if (!previous_.empty()) {
+    // By now its writeback, started when it was written, has usually finished: DONTNEED drops the
+    // clean pages and leaves the rest. A file removed since is simply not found.
+    Fd f{::open(previous_.c_str(), O_RDONLY | O_CLOEXEC)};
+    if (f.fd >= 0) (void)::posix_fadvise(f.fd, 0, 0, POSIX_FADV_DONTNEED);
+  }
+  previous_ = path;
 }
 
 Status BlobDir::Write(const std::string& name, const core::Bytes& data, bool sync) const {
   if (!ValidName(name)) return Status::InvalidArgument("blob name '" + name + "' is not a hex SHA-256");
   const std::string path = PathOf(name), tmp = path + ".tmp";
+  const bool evict = evict_min_bytes_ > 0 && data.size() >= evict_min_bytes_;
   Status s;
   {
     Fd f{::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644)};
     if (f.fd < 0) return Status::Io(ErrnoText("create " + tmp, errno));
     s = WriteAll(f.fd, data.data(), data.size(), tmp);
     if (s.ok() && sync && ::fsync(f.fd) != 0) s = Status::Io(ErrnoText("fsync " + tmp, errno));
+    if (s.ok() && evict) {
+      // A synced file is clean: its pages can go now. Otherwise start its writeback, without waiting
+      // for it, so that its pages are clean by the time the next Write() drops them.
+      if (sync) (void)::posix_fadvise(f.fd, 0, 0, POSIX_FADV_DONTNEED);
+      else (void)::sync_file_range(f.fd, 0, 0, SYNC_FILE_RANGE_WRITE);
+    }
   }
   if (s.ok() && ::rename(tmp.c_str(), path.c_str()) != 0) s = Status::Io(ErrnoText("rename " + tmp, errno));
   if (!s.ok()) {
     ::unlink(tmp.c_str());
     return s;
   }
+  if (evict) EvictPrevious(sync ? std::string() : path);
   // The rename is durable only once the directory is.
   if (sync) return SyncPath(dir_, O_RDONLY | O_DIRECTORY);
   return Status::Ok();

@@ -7,6 +7,15 @@
 // SIGKILL. With sync, the file and then the directory are fsynced before Write() returns (what a
 // durable commit needs before it refers to the file); without, a power loss may leave the file short
 // or missing, which Read() reports as kCorrupt. Not thread-safe: the store calls it under its mutex.
+//
+// With evict_min_bytes, a file of that size or more leaves the page cache once the kernel has
+// written it out: Write() starts the file's writeback and asks the kernel to drop the previous such
+// file's pages (those already written; any still in flight stay cached, as any file's would).
+// Received model payloads are written once and read back rarely, so caching each one only grows the
+// page cache by every model received; on the project's VM copying into fresh page-cache pages cost
+// 0.7-1.1 ms of CPU per MB, into recycled ones 0.2, while starting writeback costs a fixed ~50 us per
+// file, which is why small files are left alone (docs/performance.md, run 10). It is a hint: where
+// the kernel ignores it (tmpfs) nothing changes, and no error of it fails a write.
 #pragma once
 
 #include <cstdint>
@@ -22,7 +31,8 @@ class BlobDir {
  public:
   // Creates the directory when missing (its parent must exist). kIo when it cannot be created or
   // is not a directory.
-  static Result<BlobDir> Open(std::string dir);
+  // evict_min_bytes 0: no file leaves the page cache early.
+  static Result<BlobDir> Open(std::string dir, uint64_t evict_min_bytes = 0);
 
   // kInvalidArgument for a name that is not 64 lowercase hex digits; kIo when writing fails (then
   // nothing is left under the name's final path that was not there before).
@@ -43,9 +53,14 @@ class BlobDir {
   const std::string& dir() const { return dir_; }
 
  private:
-  explicit BlobDir(std::string dir) : dir_(std::move(dir)) {}
+  BlobDir(std::string dir, uint64_t evict_min_bytes) : dir_(std::move(dir)), evict_min_bytes_(evict_min_bytes) {}
   std::string PathOf(const std::string& name) const { return dir_ + "/" + name; }
+  // Drops what of the previous unsynced file's pages is written out, and remembers `path` (empty:
+  // none) as the next one.
+  void EvictPrevious(const std::string& path) const;
   std::string dir_;
+  uint64_t evict_min_bytes_ = 0;
+  mutable std::string previous_;  // the last file to evict written without sync, whose pages may still be dirty
 };
 
 }  // namespace rmx::store

@@ -546,7 +546,9 @@ Result<std::unique_ptr<Store>> Store::Open(const std::string& path) {
   if (!s.ok()) return s.Annotate("open store " + path);
   auto root = BlobDir::Open(path + ".blobs");  // only the parent of the two below: it holds no blobs
   if (!root.ok()) return root.status().Annotate("open store " + path);
-  auto models = BlobDir::Open(root->dir() + "/models");
+  // Model payloads of 1 MiB or more leave the page cache once written (blob_dir.h); chunks stay,
+  // since assembling a chunked model reads them back within the second.
+  auto models = BlobDir::Open(root->dir() + "/models", /*evict_min_bytes=*/1 << 20);
   if (!models.ok()) return models.status().Annotate("open store " + path);
   auto chunks = BlobDir::Open(root->dir() + "/chunks");
   if (!chunks.ok()) return chunks.status().Annotate("open store " + path);

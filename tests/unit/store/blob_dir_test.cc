@@ -1,6 +1,8 @@
 #include "store/blob_dir.h"
 
+#include <fcntl.h>
 #include <gtest/gtest.h>
+#include <sys/mman.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -15,6 +17,31 @@ namespace fs = std::filesystem;
 
 const std::string kName(64, 'a');
 const std::string kOther = std::string(63, '0') + "f";
+
+// Pages of the file at `path` in the page cache (mincore over a mapping of it); -1 when it cannot tell.
+long ResidentPages(const std::string& path) {
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) return -1;
+  const off_t size = ::lseek(fd, 0, SEEK_END);
+  void* p = size > 0 ? ::mmap(nullptr, size_t(size), PROT_READ, MAP_SHARED, fd, 0) : MAP_FAILED;
+  ::close(fd);
+  if (p == MAP_FAILED) return -1;
+  const long page = ::sysconf(_SC_PAGESIZE);
+  std::vector<unsigned char> in((size_t(size) + size_t(page) - 1) / size_t(page));
+  long resident = -1;
+  if (::mincore(p, size_t(size), in.data()) == 0)
+    resident = long(std::count_if(in.begin(), in.end(), [](unsigned char c) { return (c & 1) != 0; }));
+  ::munmap(p, size_t(size));
+  return resident;
+}
+
+// Writes the file's dirty pages out (what the kernel's writeback does in its own time).
+void DataSync(const std::string& path) {
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  ASSERT_GE(fd, 0) << path << ": " << std::strerror(errno);
+  EXPECT_EQ(::fdatasync(fd), 0) << std::strerror(errno);
+  ::close(fd);
+}
 
 class BlobDirTest : public ::testing::Test {
  protected:
@@ -120,6 +147,63 @@ TEST_F(BlobDirTest, AWriteThatFailsLeavesNoTemporaryFile) {
   EXPECT_EQ(names, std::vector<std::string>{kName});  // the directory, as it was
   EXPECT_TRUE(others.empty());
   EXPECT_TRUE(fs::is_directory(root_ + "/blobs/" + kName));
+}
+
+TEST_F(BlobDirTest, AnEvictingDirectoryDropsEachWrittenFileFromThePageCacheOnceItIsWrittenOut) {
+  // Where the kernel ignores the hint (tmpfs keeps every page), there is nothing to test.
+  const std::string probe = root_ + "/probe";
+  std::ofstream(probe) << std::string(1 << 20, 'p');
+  DataSync(probe);
+  {
+    const int fd = ::open(probe.c_str(), O_RDONLY | O_CLOEXEC);
+    ASSERT_GE(fd, 0);
+    ASSERT_EQ(::posix_fadvise(fd, 0, 0, POSIX_FADV_DONTNEED), 0);
+    ::close(fd);
+  }
+  if (ResidentPages(probe) != 0) GTEST_SKIP() << "this file system keeps dropped pages (" << ResidentPages(probe) << ")";
+
+  auto evicting = BlobDir::Open(root_ + "/evicting", /*evict_min_bytes=*/1 << 20);
+  ASSERT_TRUE(evicting.ok()) << evicting.status().ToString();
+  BlobDir keeping = OpenOrDie();
+  core::Bytes data(1 << 20);
+  for (size_t i = 0; i < data.size(); i++) data[i] = uint8_t(i * 131 + 3);
+  const std::string a = std::string(64, '1'), b = std::string(64, '2'), c = std::string(64, '3');
+  const std::string path_a = root_ + "/evicting/" + a, path_b = root_ + "/evicting/" + b;
+
+  ASSERT_TRUE(evicting->Write(a, data, false).ok());
+  EXPECT_GT(ResidentPages(path_a), 0) << "the file just written stays until the next one";
+  DataSync(path_a);  // its writeback done, as it usually is by the next write
+  ASSERT_TRUE(evicting->Write(b, data, false).ok());
+  EXPECT_EQ(ResidentPages(path_a), 0) << "the next write drops the written-out file";
+  EXPECT_GT(ResidentPages(path_b), 0);
+  DataSync(path_b);
+  // A synced write is clean at once: it goes straight away, and so does the file before it.
+  ASSERT_TRUE(evicting->Write(c, data, true).ok());
+  EXPECT_EQ(ResidentPages(root_ + "/evicting/" + c), 0);
+  EXPECT_EQ(ResidentPages(path_b), 0);
+  // Dropped from the cache is not lost: each reads back whole.
+  for (const std::string& name : {a, b, c}) {
+    auto got = evicting->Read(name, data.size());
+    ASSERT_TRUE(got.ok()) << got.status().ToString();
+    EXPECT_TRUE(*got == data) << name;
+  }
+
+  // A smaller file stays cached, and does not count as the previous one.
+  const std::string small = std::string(64, '4');
+  ASSERT_TRUE(evicting->Write(a, data, false).ok());
+  DataSync(path_a);
+  ASSERT_TRUE(evicting->Write(small, core::Bytes(data.begin(), data.end() - 1), true).ok());
+  EXPECT_GT(ResidentPages(root_ + "/evicting/" + small), 0);
+  EXPECT_GT(ResidentPages(path_a), 0);
+  ASSERT_TRUE(evicting->Write(b, data, false).ok());
+  EXPECT_EQ(ResidentPages(path_a), 0);
+
+  // Without evict_min_bytes (the store's chunk directory) files stay cached, written out or not.
+  ASSERT_TRUE(keeping.Write(a, data, false).ok());
+  DataSync(root_ + "/blobs/" + a);
+  ASSERT_TRUE(keeping.Write(b, data, true).ok());
+  EXPECT_GT(ResidentPages(root_ + "/blobs/" + a), 0);
+  EXPECT_GT(ResidentPages(root_ + "/blobs/" + b), 0);
 }
 
 }  // namespace
