@@ -64,7 +64,7 @@ endif()
 
 find_package(CycloneDDS 0.10 REQUIRED)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
-find_package(OpenCV REQUIRED COMPONENTS core ml imgproc imgcodecs features2d)
+find_package(OpenCV REQUIRED COMPONENTS core ml imgproc imgcodecs features2d dnn)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(spdlog REQUIRED)
 find_package(CLI11 REQUIRED)

@@ -70,6 +70,7 @@ kernel_plot memberships 'properties' 'observations / s' xy 'memberships/s rmx' '
 kernel_plot svm 'training instances (3 classes, 6 dims)' 'ms' xy 'svm train ms rmx' 'svm train ms opencv'
 kernel_plot merge 'peer model payload (bytes)' 'ms' xy 'svm merge ms'
 kernel_plot replay 'rows of new data' 'ms' xy 'replay UPDATE ms' 'replay EXTRACT ms'
-kernel_plot traversability 'channels C of the first convolution' 'us per segment' xy 'traversability us/segment'
+kernel_plot traversability 'channels C of the first convolution' 'us per segment' xy 'traversability us/segment' \
+  'traversability us/segment opencv-dnn' 'traversability batch us/segment' 'traversability batch us/segment opencv-dnn'
 kernel_plot sarsa 'CMAC tilings' 'steps / s' xy 'sarsa steps/s'
 echo "wrote ${wrote[*]}"

@@ -3,16 +3,19 @@
 //   memberships/s of a property learner vs a plain Eigen loop over the same Gaussians (taken from its
 //   snapshot); object-svm training time vs instances vs cv::ml::SVM (built-in RBF, same C, γ and
 //   stopping rule) one-vs-rest on the same rows; replay UPDATE and EXTRACT time vs size; traversability
-//   inference per segment vs channels; q-reuse Sarsa(λ) steps/s vs tilings; object-svm merge time vs
+//   inference per segment vs channels, one segment at a time and in one batch, vs the same nets and
+//   weights in OpenCV's dnn module (bench/cost_nets.h); q-reuse Sarsa(λ) steps/s vs tilings; object-svm merge time vs
 //   the peer model's size.
 #include <Eigen/Cholesky>
 #include <chrono>
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <opencv2/ml.hpp>
 #include <random>
 
 #include "bench/bench.h"
+#include "bench/cost_nets.h"
 #include "core/cbor.h"
 #include "learn/object_svm_learner.h"
 #include "learn/property_learner.h"
@@ -234,6 +237,14 @@ Status Replay(const BenchOptions& o) {
 
 // ---- traversability ---------------------------------------------------------------------------
 
+// Largest |difference| between two assessments, relative to the larger magnitude (at least 1).
+double Disagreement(const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
+  double worst = 0;
+  for (long i = 0; i < a.size(); i++)
+    worst = std::max(worst, std::abs(a[i] - b[i]) / std::max({1.0, std::abs(a[i]), std::abs(b[i])}));
+  return worst;
+}
+
 Status Traversability(const BenchOptions& o) {
   const long segments = o.smoke ? 200 : 2000;
   std::mt19937_64 rng(31);
@@ -243,9 +254,16 @@ Status Traversability(const BenchOptions& o) {
   train.x.resize(128, learn::kTraversabilityInputs);
   for (long i = 0; i < train.x.size(); i++) train.x.data()[i] = g(rng);
   for (long i = 0; i < train.size(); i++) train.labels.push_back(std::to_string(train.x.row(i).cwiseAbs().sum()));
-  std::vector<Eigen::VectorXd> ts(static_cast<size_t>(segments), Eigen::VectorXd::Zero(learn::kTraversabilityInputs));
-  for (auto& t : ts)
-    for (long j = 0; j < t.size(); j++) t[j] = g(rng);
+  Eigen::MatrixXd all(learn::kTraversabilityInputs, segments);  // one segment per column
+  for (long i = 0; i < all.size(); i++) all.data()[i] = g(rng);
+  const auto time_us = [&](const std::function<Status()>& run, std::vector<double>* us, long per) -> Status {
+    for (int r = 0; r < o.repeats; r++) {
+      const auto t0 = Clock::now();
+      RMX_RETURN_IF_ERROR(run());
+      us->push_back(Seconds(t0) * 1e6 / double(per));
+    }
+    return Status::Ok();
+  };
   for (int channels : o.smoke ? std::vector<int>{4} : std::vector<int>{4, 8, 16, 32}) {
     learn::TraversabilityOptions opts;
     opts.regressor_epochs = 2;
@@ -253,18 +271,76 @@ Status Traversability(const BenchOptions& o) {
     opts.channels = channels;
     learn::TraversabilityLearner tl({"bench", "terrain", "", train.features, 1}, opts);
     RMX_RETURN_IF_ERROR(tl.Train(train));
-    std::vector<double> us;
-    for (int r = 0; r < o.repeats; r++) {
-      const auto t0 = Clock::now();
-      double sink = 0;
-      for (const auto& t : ts) {
-        RMX_ASSIGN_OR_RETURN(learn::TerrainAssessment a, tl.AssessOwn(t));
-        sink += a.cost + a.a;
-      }
-      if (!std::isfinite(sink)) return Status::Internal("non-finite assessment");
-      us.push_back(Seconds(t0) * 1e6 / double(segments));
+    // The learner's own answers, and the same nets rebuilt as SmallCnn (batch) and in OpenCV's dnn.
+    Eigen::VectorXd own_cost(segments), own_a(segments);
+    for (long i = 0; i < segments; i++) {
+      RMX_ASSIGN_OR_RETURN(learn::TerrainAssessment a, tl.AssessOwn(all.col(i)));
+      own_cost[i] = a.cost;
+      own_a[i] = a.a;
     }
-    Report(o, "kernels", Label("traversability us/segment", channels), Summarize(us), "us");
+    RMX_ASSIGN_OR_RETURN(core::Model snap, tl.Snapshot());
+    RMX_ASSIGN_OR_RETURN(RmxCostNets rmx_nets, RmxCostNetsFromPayload(snap.payload));
+    RMX_ASSIGN_OR_RETURN(OpenCvCostNets cv_nets, OpenCvCostNetsFromPayload(snap.payload));
+    Eigen::VectorXd cost, a;
+    Assess(rmx_nets, all, &cost, &a);
+    if (Disagreement(cost, own_cost) > 1e-9 || Disagreement(a, own_a) > 1e-9)
+      return Status::Internal("the SmallCnn copy of the nets disagrees with AssessOwn");
+    Assess(cv_nets, all, &cost, &a);
+    // float32 in OpenCV: agreement to single precision, relative to the larger magnitude.
+    const double cv_off = std::max(Disagreement(cost, own_cost), Disagreement(a, own_a));
+    if (cv_off > 1e-4)
+      return Status::Internal("the OpenCV dnn copy of the nets disagrees with AssessOwn by " + std::to_string(cv_off));
+
+    std::vector<double> one, batch, cv_one, cv_batch;
+    double sink = 0;
+    // One thread, as rmx's Eigen runs: the ratio compares the code, not the core count.
+    const int cv_threads = cv::getNumThreads();
+    cv::setNumThreads(1);
+    RMX_RETURN_IF_ERROR(time_us(
+        [&]() -> Status {
+          for (long i = 0; i < segments; i++) {
+            RMX_ASSIGN_OR_RETURN(learn::TerrainAssessment t, tl.AssessOwn(all.col(i)));
+            sink += t.cost + t.a;
+          }
+          return Status::Ok();
+        },
+        &one, segments));
+    RMX_RETURN_IF_ERROR(time_us(
+        [&] {
+          Assess(rmx_nets, all, &cost, &a);
+          sink += cost.sum() + a.sum();
+          return Status::Ok();
+        },
+        &batch, segments));
+    RMX_RETURN_IF_ERROR(time_us(
+        [&] {
+          for (long i = 0; i < segments; i++) {
+            Assess(cv_nets, all.col(i), &cost, &a);
+            sink += cost[0] + a[0];
+          }
+          return Status::Ok();
+        },
+        &cv_one, segments));
+    RMX_RETURN_IF_ERROR(time_us(
+        [&] {
+          Assess(cv_nets, all, &cost, &a);
+          sink += cost.sum() + a.sum();
+          return Status::Ok();
+        },
+        &cv_batch, segments));
+    cv::setNumThreads(cv_threads);
+    if (!std::isfinite(sink)) return Status::Internal("non-finite assessment");
+    std::vector<double> ratio_one, ratio_batch;
+    for (size_t r = 0; r < one.size(); r++) {
+      ratio_one.push_back(one[r] / cv_one[r]);
+      ratio_batch.push_back(batch[r] / cv_batch[r]);
+    }
+    Report(o, "kernels", Label("traversability us/segment", channels), Summarize(one), "us");
+    Report(o, "kernels", Label("traversability us/segment opencv-dnn", channels), Summarize(cv_one), "us");
+    Report(o, "kernels", Label("traversability ratio", channels), Summarize(ratio_one), "rmx/opencv");
+    Report(o, "kernels", Label("traversability batch us/segment", channels), Summarize(batch), "us");
+    Report(o, "kernels", Label("traversability batch us/segment opencv-dnn", channels), Summarize(cv_batch), "us");
+    Report(o, "kernels", Label("traversability batch ratio", channels), Summarize(ratio_batch), "rmx/opencv");
   }
   return Status::Ok();
 }

@@ -1,0 +1,41 @@
+// The traversability learner's two nets — the cost regressor r and the autoencoder g of its own
+// cost model — rebuilt from a snapshot's payload, twice: as rmx's SmallCnn (to time a batch the way
+// the learner evaluates one) and in OpenCV's dnn module with the same weights (the library beside
+// it in `rmx-bench kernels`). The architecture is the learner's (traversability_learner.cc: two 3×3
+// valid convolutions of C and 2C channels, then dense H → 1; the autoencoder adds a dense bottleneck
+// B, a dense layer back to 2C×4×4 and two 3×3 deconvolutions); the bench checks every copy against
+// TraversabilityLearner::AssessOwn, so a drift between the two shows as a failed run, not a figure.
+#pragma once
+
+#include <Eigen/Core>
+#include <opencv2/dnn.hpp>
+
+#include "core/model.h"
+#include "core/status.h"
+#include "learn/small_cnn.h"
+
+namespace rmx::bench {
+
+struct CostNetScales {
+  double scale = 1, cost_mean = 0, cost_std = 1;  // net inputs (t - mean t) / scale; r standardised
+};
+
+struct RmxCostNets {
+  CostNetScales s;
+  learn::SmallCnn regressor, autoencoder;
+};
+
+struct OpenCvCostNets {
+  CostNetScales s;
+  cv::dnn::Net regressor, autoencoder;  // float32, NCHW input of N × 1 × 8 × 8
+};
+
+// From a traversability learner's snapshot payload with an own model; kCorrupt otherwise.
+Result<RmxCostNets> RmxCostNetsFromPayload(const core::Bytes& payload);
+Result<OpenCvCostNets> OpenCvCostNetsFromPayload(const core::Bytes& payload);
+
+// r(t) (cost) and a(t) for every column of raw 64-cell segments, as the learner computes them.
+void Assess(const RmxCostNets& nets, const Eigen::MatrixXd& t, Eigen::VectorXd* cost, Eigen::VectorXd* a);
+void Assess(OpenCvCostNets& nets, const Eigen::MatrixXd& t, Eigen::VectorXd* cost, Eigen::VectorXd* a);
+
+}  // namespace rmx::bench
