@@ -34,20 +34,11 @@ struct Architecture {
 };
 
 std::vector<CnnLayerSpec> RegressorLayers(const Architecture& a) {
-  return {CnnLayerSpec::Conv(a.channels, kKernel), CnnLayerSpec::Conv(2 * a.channels, kKernel),
-          CnnLayerSpec::Dense(a.hidden), CnnLayerSpec::Dense(1, /*relu=*/false)};
+  return TraversabilityRegressorLayers(a.channels, a.hidden);
 }
 
 std::vector<CnnLayerSpec> AutoencoderLayers(const Architecture& a) {
-  const int inner = kSide - 2 * (kKernel - 1);  // 4: the side after two valid convolutions
-  const CnnShape code{2 * a.channels, inner, inner};
-  return {CnnLayerSpec::Conv(a.channels, kKernel),
-          CnnLayerSpec::Conv(2 * a.channels, kKernel),
-          CnnLayerSpec::Dense(a.bottleneck),
-          CnnLayerSpec::Dense(int(code.size())),
-          CnnLayerSpec::Reshape(code),
-          CnnLayerSpec::Deconv(a.channels, kKernel),
-          CnnLayerSpec::Deconv(1, kKernel, /*relu=*/false)};
+  return TraversabilityAutoencoderLayers(a.channels, a.bottleneck);
 }
 
 SmallCnn MakeNet(const std::vector<CnnLayerSpec>& layers) {
@@ -86,6 +77,23 @@ bool ParseCost(const std::string& s, double* out) {
 }
 
 }  // namespace
+
+std::vector<CnnLayerSpec> TraversabilityRegressorLayers(int channels, int hidden) {
+  return {CnnLayerSpec::Conv(channels, kKernel), CnnLayerSpec::Conv(2 * channels, kKernel),
+          CnnLayerSpec::Dense(hidden), CnnLayerSpec::Dense(1, /*relu=*/false)};
+}
+
+std::vector<CnnLayerSpec> TraversabilityAutoencoderLayers(int channels, int bottleneck) {
+  const int inner = kSide - 2 * (kKernel - 1);  // 4: the side after two valid convolutions
+  const CnnShape code{2 * channels, inner, inner};
+  return {CnnLayerSpec::Conv(channels, kKernel),
+          CnnLayerSpec::Conv(2 * channels, kKernel),
+          CnnLayerSpec::Dense(bottleneck),
+          CnnLayerSpec::Dense(int(code.size())),
+          CnnLayerSpec::Reshape(code),
+          CnnLayerSpec::Deconv(channels, kKernel),
+          CnnLayerSpec::Deconv(1, kKernel, /*relu=*/false)};
+}
 
 struct TraversabilityModel {
   Architecture arch;

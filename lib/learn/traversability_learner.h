@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "learn/learner.h"
+#include "learn/small_cnn.h"
 
 namespace rmx::learn {
 
@@ -26,6 +27,13 @@ enum class SelectionRule {
   kStrict,  // student first: the teacher answers only where the student is not certain by eq. (1)
             // (u^S < θ) and the teacher is more certain by more than a margin (u^T > u^S + margin)
 };
+
+// The layers of a cost model's two nets on an 8×8 single-channel segment (Fig. 2 of the paper):
+// r = two 3×3 valid convolutions of C and 2C channels, dense H, dense 1 (linear); the autoencoder g
+// = the same convolutions, dense B (the code), dense back to 2C×4×4, two 3×3 deconvolutions to C
+// and 1 channel (linear). Snapshots hold their SmallCnn parameter vectors in this order.
+std::vector<CnnLayerSpec> TraversabilityRegressorLayers(int channels, int hidden);
+std::vector<CnnLayerSpec> TraversabilityAutoencoderLayers(int channels, int bottleneck);
 
 // The kind's registry entry. Options (defaults in TraversabilityOptions):
 //   regressor_epochs, autoencoder_epochs (int 0..100000), learning_rate (number, [1e-9, 1]),

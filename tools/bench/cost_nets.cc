@@ -22,19 +22,6 @@ struct Arch {
   int channels = 0, hidden = 0, bottleneck = 0;
 };
 
-std::vector<CnnLayerSpec> RegressorLayers(const Arch& a) {
-  return {CnnLayerSpec::Conv(a.channels, kKernel), CnnLayerSpec::Conv(2 * a.channels, kKernel),
-          CnnLayerSpec::Dense(a.hidden), CnnLayerSpec::Dense(1, /*relu=*/false)};
-}
-
-std::vector<CnnLayerSpec> AutoencoderLayers(const Arch& a) {
-  const CnnShape code{2 * a.channels, kInner, kInner};
-  return {CnnLayerSpec::Conv(a.channels, kKernel), CnnLayerSpec::Conv(2 * a.channels, kKernel),
-          CnnLayerSpec::Dense(a.bottleneck),       CnnLayerSpec::Dense(int(code.size())),
-          CnnLayerSpec::Reshape(code),             CnnLayerSpec::Deconv(a.channels, kKernel),
-          CnnLayerSpec::Deconv(1, kKernel, /*relu=*/false)};
-}
-
 struct Decoded {
   Arch arch;
   CostNetScales s;
@@ -188,9 +175,9 @@ void Finish(const CostNetScales& s, const MatrixXd& x, const MatrixXd& r, const 
 
 Result<RmxCostNets> RmxCostNetsFromPayload(const core::Bytes& payload) {
   RMX_ASSIGN_OR_RETURN(Decoded d, Decode(payload));
-  auto r = MakeNet(RegressorLayers(d.arch), d.regressor);
+  auto r = MakeNet(learn::TraversabilityRegressorLayers(d.arch.channels, d.arch.hidden), d.regressor);
   if (!r.ok()) return r.status().Annotate("regressor");
-  auto g = MakeNet(AutoencoderLayers(d.arch), d.autoencoder);
+  auto g = MakeNet(learn::TraversabilityAutoencoderLayers(d.arch.channels, d.arch.bottleneck), d.autoencoder);
   if (!g.ok()) return g.status().Annotate("autoencoder");
   return RmxCostNets{d.s, std::move(r).value(), std::move(g).value()};
 }

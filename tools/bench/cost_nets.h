@@ -1,10 +1,10 @@
 // The traversability learner's two nets — the cost regressor r and the autoencoder g of its own
 // cost model — rebuilt from a snapshot's payload, twice: as rmx's SmallCnn (to time a batch the way
 // the learner evaluates one) and in OpenCV's dnn module with the same weights (the library beside
-// it in `rmx-bench kernels`). The architecture is the learner's (traversability_learner.cc: two 3×3
-// valid convolutions of C and 2C channels, then dense H → 1; the autoencoder adds a dense bottleneck
-// B, a dense layer back to 2C×4×4 and two 3×3 deconvolutions); the bench checks every copy against
-// TraversabilityLearner::AssessOwn, so a drift between the two shows as a failed run, not a figure.
+// it in `rmx-bench kernels`). The layers are the learner's (TraversabilityRegressorLayers,
+// TraversabilityAutoencoderLayers); the OpenCV copy re-lays their weights out by hand, and the bench
+// checks both copies against TraversabilityLearner::AssessOwn, so a drift shows as a failed run,
+// not a figure.
 #pragma once
 
 #include <Eigen/Core>
