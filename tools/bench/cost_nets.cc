@@ -96,41 +96,25 @@ cv::Mat Bias(const Params& p, int n, const std::function<long(long)>& from = nul
   return b;
 }
 
-// A k×k valid convolution, in → out channels. SmallCnn: W(o, (dy·k + dx)·in + c), samples with the
-// channel fastest; OpenCV (Caffe): weights [out, in, k, k] on NCHW blobs.
-void AddConv(cv::dnn::Net& net, const std::string& name, Params& p, int in, int out, bool relu) {
-  p.Next(out, long(kKernel) * kKernel * in, out);
-  cv::Mat w = Blob4(out, in, kKernel, kKernel);
+// A k×k valid convolution or its transpose, in → out channels. SmallCnn keeps W(r, (dy·k + dx)·S + s)
+// with samples channel-fastest, OpenCV (Caffe) [R, S, k, k] on NCHW blobs, where R × S is out × in
+// for a convolution and in × out for a deconvolution (scattered by col2im in both).
+void AddConvolution(cv::dnn::Net& net, const std::string& name, Params& p, int in, int out, bool relu, bool deconv) {
+  const int rows = deconv ? in : out, second = deconv ? out : in;
+  p.Next(rows, long(kKernel) * kKernel * second, out);
+  cv::Mat w = Blob4(rows, second, kKernel, kKernel);
   float* wp = w.ptr<float>();
-  for (int o = 0; o < out; o++)
-    for (int c = 0; c < in; c++)
+  for (int r = 0; r < rows; r++)
+    for (int c = 0; c < second; c++)
       for (int dy = 0; dy < kKernel; dy++)
         for (int dx = 0; dx < kKernel; dx++)
-          wp[((o * in + c) * kKernel + dy) * kKernel + dx] = p.W(o, (dy * kKernel + dx) * in + c);
+          wp[((r * second + c) * kKernel + dy) * kKernel + dx] = p.W(r, (dy * kKernel + dx) * second + c);
   cv::dnn::LayerParams lp;
   lp.set("kernel_size", kKernel);
   lp.set("num_output", out);
   lp.set("bias_term", true);
   lp.blobs = {w, Bias(p, out)};
-  Add(net, name, "Convolution", lp, relu);
-}
-
-// Its transpose. SmallCnn: W(ci, (dy·k + dx)·out + u) scattered by col2im; OpenCV: [in, out, k, k].
-void AddDeconv(cv::dnn::Net& net, const std::string& name, Params& p, int in, int out, bool relu) {
-  p.Next(in, long(kKernel) * kKernel * out, out);
-  cv::Mat w = Blob4(in, out, kKernel, kKernel);
-  float* wp = w.ptr<float>();
-  for (int ci = 0; ci < in; ci++)
-    for (int u = 0; u < out; u++)
-      for (int dy = 0; dy < kKernel; dy++)
-        for (int dx = 0; dx < kKernel; dx++)
-          wp[((ci * out + u) * kKernel + dy) * kKernel + dx] = p.W(ci, (dy * kKernel + dx) * out + u);
-  cv::dnn::LayerParams lp;
-  lp.set("kernel_size", kKernel);
-  lp.set("num_output", out);
-  lp.set("bias_term", true);
-  lp.blobs = {w, Bias(p, out)};
-  Add(net, name, "Deconvolution", lp, relu);
+  Add(net, name, deconv ? "Deconvolution" : "Convolution", lp, relu);
 }
 
 // A dense layer on a (c, side, side) sample. SmallCnn flattens channel-fastest, (y·side + x)·c + ch;
@@ -192,24 +176,24 @@ Result<OpenCvCostNets> OpenCvCostNetsFromPayload(const core::Bytes& payload) {
   n.s = d.s;
   {
     Params p(d.regressor);
-    AddConv(n.regressor, "conv1", p, 1, c, true);
-    AddConv(n.regressor, "conv2", p, c, 2 * c, true);
+    AddConvolution(n.regressor, "conv1", p, 1, c, true, false);
+    AddConvolution(n.regressor, "conv2", p, c, 2 * c, true, false);
     AddDense(n.regressor, "dense1", p, code, d.arch.hidden, true);
     AddDense(n.regressor, "dense2", p, {d.arch.hidden, 1, 1}, 1, false);
     if (p.used() != d.regressor.size()) return Status::Internal("regressor: parameters left over");
   }
   {
     Params p(d.autoencoder);
-    AddConv(n.autoencoder, "conv1", p, 1, c, true);
-    AddConv(n.autoencoder, "conv2", p, c, 2 * c, true);
+    AddConvolution(n.autoencoder, "conv1", p, 1, c, true, false);
+    AddConvolution(n.autoencoder, "conv2", p, c, 2 * c, true, false);
     AddDense(n.autoencoder, "dense1", p, code, d.arch.bottleneck, true);
     AddDense(n.autoencoder, "dense2", p, {d.arch.bottleneck, 1, 1}, int(code.size()), true, code);
     cv::dnn::LayerParams reshape;
     const int dims[] = {-1, code.channels, code.height, code.width};
     reshape.set("dim", cv::dnn::DictValue::arrayInt(dims, 4));
     Add(n.autoencoder, "reshape", "Reshape", reshape, false);
-    AddDeconv(n.autoencoder, "deconv1", p, 2 * c, c, true);
-    AddDeconv(n.autoencoder, "deconv2", p, c, 1, false);
+    AddConvolution(n.autoencoder, "deconv1", p, 2 * c, c, true, true);
+    AddConvolution(n.autoencoder, "deconv2", p, c, 1, false, true);
     if (p.used() != d.autoencoder.size()) return Status::Internal("autoencoder: parameters left over");
   }
   for (cv::dnn::Net* net : {&n.regressor, &n.autoencoder}) {
