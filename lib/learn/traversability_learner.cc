@@ -364,6 +364,16 @@ Result<TerrainAssessment> TraversabilityLearner::AssessOwn(const VectorXd& t) co
   return own_->AssessOne(t);
 }
 
+Status TraversabilityLearner::AssessOwnBatch(const MatrixXd& segments, VectorXd* cost, VectorXd* a) const {
+  if (!own_) return Status::FailedPrecondition("traversability learner '" + ctx_.name + "' is not trained");
+  if (segments.rows() != kTraversabilityInputs)
+    return Status::InvalidArgument("segments have " + std::to_string(segments.rows()) + " values, expected " +
+                                   std::to_string(kTraversabilityInputs));
+  if (!segments.allFinite()) return Status::InvalidArgument("a segment holds a NaN or infinite value");
+  own_->Assess(segments, cost, a);
+  return Status::Ok();
+}
+
 Result<TerrainAssessment> TraversabilityLearner::AssessTeacher(const VectorXd& t) const {
   if (!teacher_) return Status::FailedPrecondition("traversability learner '" + ctx_.name + "' has no teacher merged");
   RMX_RETURN_IF_ERROR(CheckSegment(t));

@@ -160,6 +160,10 @@ class TraversabilityLearner : public Learner {
   // The own model's r(t) and a(t) for a raw (uncentred) segment. kFailedPrecondition before
   // training; kInvalidArgument for a size other than 64 or a non-finite value.
   Result<TerrainAssessment> AssessOwn(const Eigen::VectorXd& t) const;
+  // The same for every column of `segments` at once (one pass of each net over the batch): cost[i]
+  // and a[i] are AssessOwn(segments.col(i)). Errors as AssessOwn's, for a row count other than 64 or
+  // any non-finite value; *cost and *a are unchanged then.
+  Status AssessOwnBatch(const Eigen::MatrixXd& segments, Eigen::VectorXd* cost, Eigen::VectorXd* a) const;
   // The merged teacher's r_T(t) (uncorrected) and a_T(t). kFailedPrecondition when nothing is merged.
   Result<TerrainAssessment> AssessTeacher(const Eigen::VectorXd& t) const;
   bool Merged() const { return teacher_ != nullptr; }

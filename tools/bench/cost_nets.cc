@@ -3,9 +3,11 @@
 #include <cmath>
 #include <functional>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "core/cbor.h"
+#include "learn/small_cnn.h"
 #include "learn/traversability_learner.h"
 
 namespace rmx::bench {
@@ -45,12 +47,6 @@ Result<Decoded> Decode(const core::Bytes& payload) {
   RMX_ASSIGN_OR_RETURN(const core::Json* a, core::Field(*own, "autoencoder"));
   RMX_ASSIGN_OR_RETURN(d.autoencoder, core::ReadVector(*a, "autoencoder"));
   return d;
-}
-
-Result<learn::SmallCnn> MakeNet(const std::vector<CnnLayerSpec>& layers, const VectorXd& params) {
-  RMX_ASSIGN_OR_RETURN(learn::SmallCnn net, learn::SmallCnn::Make({1, kSide, kSide}, layers));
-  RMX_RETURN_IF_ERROR(net.SetParameters(params));
-  return net;
 }
 
 // SmallCnn's parameters, layer by layer: a w_rows × w_cols weight matrix (column-major) and a bias.
@@ -157,19 +153,18 @@ void Finish(const CostNetScales& s, const MatrixXd& x, const MatrixXd& r, const 
 
 }  // namespace
 
-Result<RmxCostNets> RmxCostNetsFromPayload(const core::Bytes& payload) {
-  RMX_ASSIGN_OR_RETURN(Decoded d, Decode(payload));
-  auto r = MakeNet(learn::TraversabilityRegressorLayers(d.arch.channels, d.arch.hidden), d.regressor);
-  if (!r.ok()) return r.status().Annotate("regressor");
-  auto g = MakeNet(learn::TraversabilityAutoencoderLayers(d.arch.channels, d.arch.bottleneck), d.autoencoder);
-  if (!g.ok()) return g.status().Annotate("autoencoder");
-  return RmxCostNets{d.s, std::move(r).value(), std::move(g).value()};
-}
-
 Result<OpenCvCostNets> OpenCvCostNetsFromPayload(const core::Bytes& payload) {
   RMX_ASSIGN_OR_RETURN(Decoded d, Decode(payload));
-  // The SmallCnn copies check the parameter counts.
-  RMX_RETURN_IF_ERROR(RmxCostNetsFromPayload(payload).status());
+  // Params reads without bounds checks: the vectors must be as long as the learner's nets take.
+  for (const auto& [layers, params, what] :
+       {std::tuple{learn::TraversabilityRegressorLayers(d.arch.channels, d.arch.hidden), &d.regressor, "regressor"},
+        std::tuple{learn::TraversabilityAutoencoderLayers(d.arch.channels, d.arch.bottleneck), &d.autoencoder,
+                   "autoencoder"}}) {
+    RMX_ASSIGN_OR_RETURN(learn::SmallCnn net, learn::SmallCnn::Make({1, kSide, kSide}, layers));
+    if (net.parameter_count() != params->size())
+      return Status::Corrupt(std::string(what) + " holds " + std::to_string(params->size()) + " parameters, not " +
+                             std::to_string(net.parameter_count()));
+  }
   const int c = d.arch.channels;
   const CnnShape code{2 * c, kInner, kInner};
   OpenCvCostNets n;
@@ -201,11 +196,6 @@ Result<OpenCvCostNets> OpenCvCostNetsFromPayload(const core::Bytes& payload) {
     net->setPreferableTarget(cv::dnn::DNN_TARGET_CPU);
   }
   return n;
-}
-
-void Assess(const RmxCostNets& nets, const MatrixXd& t, VectorXd* cost, VectorXd* a) {
-  const MatrixXd x = Normalise(nets.s, t);
-  Finish(nets.s, x, nets.regressor.Forward(x), nets.autoencoder.Forward(x), cost, a);
 }
 
 void Assess(OpenCvCostNets& nets, const MatrixXd& t, VectorXd* cost, VectorXd* a) {

@@ -1,10 +1,9 @@
 // The traversability learner's two nets — the cost regressor r and the autoencoder g of its own
-// cost model — rebuilt from a snapshot's payload, twice: as rmx's SmallCnn (to time a batch the way
-// the learner evaluates one) and in OpenCV's dnn module with the same weights (the library beside
-// it in `rmx-bench kernels`). The layers are the learner's (TraversabilityRegressorLayers,
-// TraversabilityAutoencoderLayers); the OpenCV copy re-lays their weights out by hand, and the bench
-// checks both copies against TraversabilityLearner::AssessOwn, so a drift shows as a failed run,
-// not a figure.
+// cost model — rebuilt from a snapshot's payload in OpenCV's dnn module with the same weights: the
+// library beside the learner in `rmx-bench kernels`. The layers are the learner's
+// (TraversabilityRegressorLayers, TraversabilityAutoencoderLayers); their weights are re-laid out here
+// by hand, and the bench checks the copy against TraversabilityLearner::AssessOwn, so a drift shows
+// as a failed run, not a figure.
 #pragma once
 
 #include <Eigen/Core>
@@ -12,17 +11,11 @@
 
 #include "core/model.h"
 #include "core/status.h"
-#include "learn/small_cnn.h"
 
 namespace rmx::bench {
 
 struct CostNetScales {
   double scale = 1, cost_mean = 0, cost_std = 1;  // net inputs (t - mean t) / scale; r standardised
-};
-
-struct RmxCostNets {
-  CostNetScales s;
-  learn::SmallCnn regressor, autoencoder;
 };
 
 struct OpenCvCostNets {
@@ -31,11 +24,9 @@ struct OpenCvCostNets {
 };
 
 // From a traversability learner's snapshot payload with an own model; kCorrupt otherwise.
-Result<RmxCostNets> RmxCostNetsFromPayload(const core::Bytes& payload);
 Result<OpenCvCostNets> OpenCvCostNetsFromPayload(const core::Bytes& payload);
 
 // r(t) (cost) and a(t) for every column of raw 64-cell segments, as the learner computes them.
-void Assess(const RmxCostNets& nets, const Eigen::MatrixXd& t, Eigen::VectorXd* cost, Eigen::VectorXd* a);
 void Assess(OpenCvCostNets& nets, const Eigen::MatrixXd& t, Eigen::VectorXd* cost, Eigen::VectorXd* a);
 
 }  // namespace rmx::bench

@@ -271,7 +271,7 @@ Status Traversability(const BenchOptions& o) {
     opts.channels = channels;
     learn::TraversabilityLearner tl({"bench", "terrain", "", train.features, 1}, opts);
     RMX_RETURN_IF_ERROR(tl.Train(train));
-    // The learner's own answers, and the same nets rebuilt as SmallCnn (batch) and in OpenCV's dnn.
+    // The learner's own answers one at a time, against its batch path and the same nets in OpenCV's dnn.
     Eigen::VectorXd own_cost(segments), own_a(segments);
     for (long i = 0; i < segments; i++) {
       RMX_ASSIGN_OR_RETURN(learn::TerrainAssessment a, tl.AssessOwn(all.col(i)));
@@ -279,12 +279,11 @@ Status Traversability(const BenchOptions& o) {
       own_a[i] = a.a;
     }
     RMX_ASSIGN_OR_RETURN(core::Model snap, tl.Snapshot());
-    RMX_ASSIGN_OR_RETURN(RmxCostNets rmx_nets, RmxCostNetsFromPayload(snap.payload));
     RMX_ASSIGN_OR_RETURN(OpenCvCostNets cv_nets, OpenCvCostNetsFromPayload(snap.payload));
     Eigen::VectorXd cost, a;
-    Assess(rmx_nets, all, &cost, &a);
+    RMX_RETURN_IF_ERROR(tl.AssessOwnBatch(all, &cost, &a));
     if (Disagreement(cost, own_cost) > 1e-9 || Disagreement(a, own_a) > 1e-9)
-      return Status::Internal("the SmallCnn copy of the nets disagrees with AssessOwn");
+      return Status::Internal("AssessOwnBatch disagrees with AssessOwn");
     Assess(cv_nets, all, &cost, &a);
     // float32 in OpenCV: agreement to single precision, relative to the larger magnitude.
     const double cv_off = std::max(Disagreement(cost, own_cost), Disagreement(a, own_a));
@@ -294,8 +293,11 @@ Status Traversability(const BenchOptions& o) {
     std::vector<double> one, batch, cv_one, cv_batch;
     double sink = 0;
     // One thread, as rmx's Eigen runs: the ratio compares the code, not the core count.
-    const int cv_threads = cv::getNumThreads();
-    cv::setNumThreads(1);
+    struct OneCvThread {
+      const int before = cv::getNumThreads();
+      OneCvThread() { cv::setNumThreads(1); }
+      ~OneCvThread() { cv::setNumThreads(before); }
+    } one_cv_thread;
     RMX_RETURN_IF_ERROR(time_us(
         [&]() -> Status {
           for (long i = 0; i < segments; i++) {
@@ -306,8 +308,8 @@ Status Traversability(const BenchOptions& o) {
         },
         &one, segments));
     RMX_RETURN_IF_ERROR(time_us(
-        [&] {
-          Assess(rmx_nets, all, &cost, &a);
+        [&]() -> Status {
+          RMX_RETURN_IF_ERROR(tl.AssessOwnBatch(all, &cost, &a));
           sink += cost.sum() + a.sum();
           return Status::Ok();
         },
@@ -328,7 +330,6 @@ Status Traversability(const BenchOptions& o) {
           return Status::Ok();
         },
         &cv_batch, segments));
-    cv::setNumThreads(cv_threads);
     if (!std::isfinite(sink)) return Status::Internal("non-finite assessment");
     std::vector<double> ratio_one, ratio_batch;
     for (size_t r = 0; r < one.size(); r++) {

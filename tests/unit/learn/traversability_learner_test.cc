@@ -360,6 +360,30 @@ TEST_F(TraversabilityTest, PredictPreconditions) {
   EXPECT_EQ(student_->AssessTeacher((*plain_)[0].t).status().code(), Code::kFailedPrecondition);
 }
 
+TEST_F(TraversabilityTest, ABatchAssessmentAnswersAsEachSegmentAlone) {
+  const std::vector<Segment>& segs = *plain_test_;
+  Eigen::MatrixXd batch(kTraversabilityInputs, long(segs.size()));
+  for (size_t i = 0; i < segs.size(); i++) batch.col(long(i)) = segs[i].t;
+  VectorXd cost, a;
+  ASSERT_TRUE(student_->AssessOwnBatch(batch, &cost, &a).ok());
+  ASSERT_EQ(cost.size(), batch.cols());
+  ASSERT_EQ(a.size(), batch.cols());
+  for (size_t i = 0; i < segs.size(); i++) {
+    const TerrainAssessment one = *student_->AssessOwn(segs[i].t);
+    EXPECT_NEAR(cost[long(i)], one.cost, 1e-9 * std::max(1.0, std::abs(one.cost))) << i;
+    EXPECT_NEAR(a[long(i)], one.a, 1e-9 * std::max(1.0, std::abs(one.a))) << i;
+  }
+  // Errors leave the outputs as they were.
+  const VectorXd cost_before = cost, a_before = a;
+  EXPECT_EQ(Make(1)->AssessOwnBatch(batch, &cost, &a).code(), Code::kFailedPrecondition);
+  EXPECT_EQ(student_->AssessOwnBatch(batch.topRows(63), &cost, &a).code(), Code::kInvalidArgument);
+  Eigen::MatrixXd nan = batch;
+  nan(5, 3) = NAN;
+  EXPECT_EQ(student_->AssessOwnBatch(nan, &cost, &a).code(), Code::kInvalidArgument);
+  EXPECT_EQ(cost, cost_before);
+  EXPECT_EQ(a, a_before);
+}
+
 TEST_F(TraversabilityTest, TrainingIsDeterministicInTheSeed) {
   TraversabilityOptions o = Small();
   o.regressor_epochs = o.autoencoder_epochs = 10;
