@@ -17,7 +17,11 @@ int main(int argc, char** argv) {
                  "what to measure (intake: the receiver's stages in one process; kernels: the learners)")
       ->check(CLI::IsMember({"transfer", "latency", "discovery", "intake", "kernels"}));
   app.add_option("--domain", o.domain, "DDS domain id (must be free on this host)")->check(CLI::Range(0, 232));
-  app.add_option("--workdir", o.workdir, "directory for configs, stores and logs (default: a fresh one in /tmp)");
+  app.add_option("--workdir", o.workdir,
+                 "directory for configs, stores and logs, kept afterwards (default: a fresh one in /tmp, removed "
+                 "at the end unless --keep or a measurement failed)");
+  bool keep = false;
+  app.add_flag("--keep", keep, "keep the default workdir (its stores hold every transferred model: GBs at 64 MB+)");
   app.add_option("--repeats", o.repeats, "repeats per figure")->check(CLI::Range(1, 1000));
   app.add_flag("--smoke", o.smoke, "seconds-long run: smallest sizes, one repeat");
   app.add_option("--dds-config", o.dds_config, "Cyclone XML for rmxd, rmx-inject and ddsperf (default: rmx's built-in)");
@@ -35,7 +39,8 @@ int main(int argc, char** argv) {
   if (!default_malloc) rmx::core::KeepFreedMemoryForReuse();  // what rmxd does, for the intake section
   if (o.smoke) o.repeats = 1;
   if (!o.dds_config.empty()) o.dds_config = std::filesystem::absolute(o.dds_config).string();
-  if (o.workdir.empty()) o.workdir = "/tmp/rmx-bench-" + std::to_string(getpid());
+  const bool fresh_workdir = o.workdir.empty();
+  if (fresh_workdir) o.workdir = "/tmp/rmx-bench-" + std::to_string(getpid());
   std::filesystem::create_directories(o.workdir);
   o.workdir = std::filesystem::absolute(o.workdir).string();
   std::printf("rmx-bench: domain %d, %d repeat(s), workdir %s\n", o.domain, o.repeats, o.workdir.c_str());
@@ -50,6 +55,13 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "rmx-bench %s: %s\n", s.c_str(), st.ToString().c_str());
       rc = 1;
     }
+  }
+  if (fresh_workdir && !keep && rc == 0) {
+    std::error_code ec;
+    std::filesystem::remove_all(o.workdir, ec);
+    if (ec) std::fprintf(stderr, "rmx-bench: could not remove %s: %s\n", o.workdir.c_str(), ec.message().c_str());
+  } else if (fresh_workdir) {
+    std::printf("rmx-bench: kept %s%s\n", o.workdir.c_str(), rc == 0 ? "" : " (a measurement failed: its logs are there)");
   }
   return rc;
 }
