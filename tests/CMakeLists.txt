@@ -80,6 +80,9 @@ if(TARGET rmx-bench)
   add_test(NAME bench_smoke COMMAND rmx-bench --smoke --domain 79 --workdir ${CMAKE_BINARY_DIR}/bench-smoke
                                     transfer latency discovery intake kernels)
   set_tests_properties(bench_smoke PROPERTIES LABELS bench RUN_SERIAL TRUE TIMEOUT 300)
+  add_test(NAME bench_workdir COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/bench_workdir.sh $<TARGET_FILE:rmx-bench>
+                                       ${CMAKE_BINARY_DIR}/bench-workdir 80)
+  set_tests_properties(bench_workdir PROPERTIES LABELS bench TIMEOUT 300)
 endif()
 
 # Fuzz targets (libFuzzer with RMX_FUZZ; otherwise corpus replay tests).

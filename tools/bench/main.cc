@@ -2,6 +2,7 @@
 // 1 a measurement failed, 2 usage error.
 #include <CLI/CLI.hpp>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <unistd.h>
 
@@ -18,8 +19,8 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"transfer", "latency", "discovery", "intake", "kernels"}));
   app.add_option("--domain", o.domain, "DDS domain id (must be free on this host)")->check(CLI::Range(0, 232));
   app.add_option("--workdir", o.workdir,
-                 "directory for configs, stores and logs, kept afterwards (default: a fresh one in /tmp, removed "
-                 "at the end unless --keep or a measurement failed)");
+                 "directory for configs, stores and logs, kept afterwards (default: a fresh one in $TMPDIR or "
+                 "/tmp, removed at the end unless --keep or a measurement failed)");
   bool keep = false;
   app.add_flag("--keep", keep, "keep the default workdir (its stores hold every transferred model: GBs at 64 MB+)");
   app.add_option("--repeats", o.repeats, "repeats per figure")->check(CLI::Range(1, 1000));
@@ -40,7 +41,10 @@ int main(int argc, char** argv) {
   if (o.smoke) o.repeats = 1;
   if (!o.dds_config.empty()) o.dds_config = std::filesystem::absolute(o.dds_config).string();
   const bool fresh_workdir = o.workdir.empty();
-  if (fresh_workdir) o.workdir = "/tmp/rmx-bench-" + std::to_string(getpid());
+  if (fresh_workdir) {
+    const char* tmp = std::getenv("TMPDIR");
+    o.workdir = std::string(tmp && *tmp ? tmp : "/tmp") + "/rmx-bench-" + std::to_string(getpid());
+  }
   std::filesystem::create_directories(o.workdir);
   o.workdir = std::filesystem::absolute(o.workdir).string();
   std::printf("rmx-bench: domain %d, %d repeat(s), workdir %s\n", o.domain, o.repeats, o.workdir.c_str());
