@@ -361,7 +361,11 @@ TEST_F(TraversabilityTest, PredictPreconditions) {
 }
 
 TEST_F(TraversabilityTest, ABatchAssessmentAnswersAsEachSegmentAlone) {
-  const std::vector<Segment>& segs = *plain_test_;
+  // 120 segments: one full block of the nets' passes (64) and a partial one.
+  std::vector<Segment> segs = *plain_test_;
+  segs.insert(segs.end(), sand_test_->begin(), sand_test_->end());
+  ASSERT_GT(segs.size(), 64u);
+  ASSERT_NE(segs.size() % 64, 0u);
   Eigen::MatrixXd batch(kTraversabilityInputs, long(segs.size()));
   for (size_t i = 0; i < segs.size(); i++) batch.col(long(i)) = segs[i].t;
   VectorXd cost, a;
