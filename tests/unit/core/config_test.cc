@@ -314,11 +314,15 @@ TEST(ConfigSchema, ReferenceHasARowPerFieldPath) {
   EXPECT_TRUE(Contains(ref, "| `learners[].options.<name>` | any |"));
 }
 
-// The source tree's root: the first directory holding config/demo, walking up from the working
-// directory (ctest runs in the build tree) and then from the test binary.
+// The source tree's root: the one this binary was built from (a build tree may be anywhere), else
+// the first directory holding config/demo, walking up from the working directory and then from the
+// test binary.
 std::optional<fs::path> SourceDir() {
-  std::vector<fs::path> starts = {fs::current_path()};
   std::error_code ec;
+#ifdef RMX_SOURCE_DIR
+  if (fs::is_directory(fs::path(RMX_SOURCE_DIR) / "config" / "demo", ec)) return fs::path(RMX_SOURCE_DIR);
+#endif
+  std::vector<fs::path> starts = {fs::current_path()};
   const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
   if (!ec) starts.push_back(exe.parent_path());
   for (fs::path p : starts) {
