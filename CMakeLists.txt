@@ -24,6 +24,25 @@ if(NOT RMX_DEBUG_INFO MATCHES "^(full|lines)$")
   message(FATAL_ERROR "RMX_DEBUG_INFO must be full or lines, not '${RMX_DEBUG_INFO}'")
 endif()
 
+# The instruction set to build for, passed as -march= (e.g. native, x86-64-v3). Empty, the default:
+# the compiler's portable baseline, which packages and Docker images must keep. Eigen's nets gain
+# most (docs/performance.md, "Building for the CPU"); a binary built for one CPU may not start on an
+# older one.
+set(RMX_ARCH "" CACHE STRING "Build for this CPU: -march=RMX_ARCH (e.g. native); empty = portable")
+if(RMX_ARCH)
+  include(CheckCXXCompilerFlag)
+  check_cxx_compiler_flag(-march=${RMX_ARCH} RMX_ARCH_WORKS_${RMX_ARCH})
+  if(NOT RMX_ARCH_WORKS_${RMX_ARCH})
+    message(FATAL_ERROR "RMX_ARCH: the compiler refuses -march=${RMX_ARCH} (try native or x86-64-v3)")
+  endif()
+  add_compile_options(-march=${RMX_ARCH})
+  # GCC 12 reports Eigen's AVX loads of a Vector3d as "partly outside array bounds" (a false
+  # positive: GCC bug 106247, Eigen issue 2506); it stays a warning, not an error, in such builds.
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    add_compile_options(-Wno-error=array-bounds)
+  endif()
+endif()
+
 add_compile_options(-Wall -Wextra)
 # Options come after the build type's flags on the command line, so these replace its -g.
 if(RMX_DEBUG_INFO STREQUAL "lines")

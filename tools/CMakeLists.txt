@@ -42,6 +42,8 @@ file(GLOB bench_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench/*.cc)
 if(bench_srcs)
   add_executable(rmx-bench ${bench_srcs})
   target_include_directories(rmx-bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  # Printed with every run, so that figures say which instruction set they were measured with.
+  target_compile_definitions(rmx-bench PRIVATE RMX_ARCH_NAME="$<IF:$<BOOL:${RMX_ARCH}>,-march=${RMX_ARCH},portable default>")
   # opencv_dnn: the library beside the traversability nets (bench/cost_nets.h).
   target_link_libraries(rmx-bench PRIVATE rmx_team rmx_learn rmx_sim rmx_transfer rmx_store rmx_core opencv_dnn CLI11::CLI11)
   add_dependencies(rmx-bench rmxd rmx-inject)

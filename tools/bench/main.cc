@@ -47,7 +47,8 @@ int main(int argc, char** argv) {
   }
   std::filesystem::create_directories(o.workdir);
   o.workdir = std::filesystem::absolute(o.workdir).string();
-  std::printf("rmx-bench: domain %d, %d repeat(s), workdir %s\n", o.domain, o.repeats, o.workdir.c_str());
+  std::printf("rmx-bench: domain %d, %d repeat(s), workdir %s, built for %s\n", o.domain, o.repeats,
+              o.workdir.c_str(), RMX_ARCH_NAME);
   int rc = 0;
   for (const auto& s : sections) {
     rmx::Status st = s == "transfer"  ? RunTransfer(o)
