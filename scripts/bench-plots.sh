@@ -2,9 +2,16 @@
 # Growth plots (PNG, gnuplot) from an rmx-bench --csv file: transfer throughput over model size and
 # discovery time over team size, and (when the CSV has them) the learner kernels' growth curves
 # (rows "series @size" of section "kernels"), medians with min-max bars.
-# Usage: scripts/bench-plots.sh CSV OUTDIR
+# Usage: scripts/bench-plots.sh CSV OUTDIR [LABEL=CSV2 ...]
+# Each LABEL=CSV2 adds CSV2's kernel series to the kernel plots, titled "series (LABEL)": e.g. the
+# same kernels from a build for another instruction set (docs/performance.md, run 12).
 set -euo pipefail
 csv=$1 out=$2
+shift 2
+extra=("$@")
+for e in "${extra[@]}"; do
+  [[ $e == *=* && -r ${e#*=} ]] || { echo "bench-plots.sh: '$e' is not LABEL=readable CSV" >&2; exit 2; }
+done
 mkdir -p "$out"
 size_mb() { case $1 in 64KB) echo 0.0625;; 1MB) echo 1;; 16MB) echo 16;; 64MB) echo 64;; 128MB) echo 128;; esac; }
 : > "$out/transfer.dat"
@@ -45,22 +52,28 @@ kernel_plot() {
   local name=$1 xlabel=$2 ylabel=$3 logscale=$4; shift 4
   local plots=() i=0
   for series in "$@"; do
-    local dat="$out/kernels-$name-$i.dat"
-    awk -F, -v s="$series" '$1 == "kernels" {n = index($2, " @"); if (n && substr($2, 1, n - 1) == s) print substr($2, n + 2), $3, $4, $5}' \
-      "$csv" | sort -g > "$dat"
-    if [ -s "$dat" ]; then plots+=("'$dat' using 1:3:2:4 with yerrorlines title '$series'"); fi
-    i=$((i + 1))
+    local sources=("=$csv" "${extra[@]}")
+    for src in "${sources[@]}"; do
+      local label=${src%%=*} file=${src#*=} dat="$out/kernels-$name-$i.dat"
+      awk -F, -v s="$series" '$1 == "kernels" {n = index($2, " @"); if (n && substr($2, 1, n - 1) == s) print substr($2, n + 2), $3, $4, $5}' \
+        "$file" | sort -g > "$dat"
+      if [ -s "$dat" ]; then plots+=("'$dat' using 1:3:2:4 with yerrorlines title '$series${label:+ ($label)}'"); fi
+      i=$((i + 1))
+    done
   done
   [ ${#plots[@]} -gt 0 ] || return 0
   local joined
   joined=$(printf '%s, ' "${plots[@]}")
+  # With more lines than fit in the plot gnuplot drops the key: put it below then.
+  local size='600,400' key='top left'
+  if [ ${#plots[@]} -gt 4 ]; then size='640,560' key='below'; fi
   cat > "$out/kernels-$name.gp" <<GP
-set terminal pngcairo size 600,400
+set terminal pngcairo size $size
 set output '$out/kernels-$name.png'
 set logscale $logscale
 set xlabel '$xlabel'
 set ylabel '$ylabel (median, min-max)'
-set key top left
+set key $key
 plot ${joined%, }
 GP
   gnuplot "$out/kernels-$name.gp"
