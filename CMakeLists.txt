@@ -26,7 +26,7 @@ endif()
 
 # The instruction set to build for, passed as -march= (e.g. native, x86-64-v3). Empty, the default:
 # the compiler's portable baseline, which packages and Docker images must keep. Eigen's nets gain
-# most (docs/performance.md, "Building for the CPU"); a binary built for one CPU may not start on an
+# most (docs/performance.md, run 12); a binary built for one CPU may not start on an
 # older one.
 set(RMX_ARCH "" CACHE STRING "Build for this CPU: -march=RMX_ARCH (e.g. native); empty = portable")
 if(RMX_ARCH)

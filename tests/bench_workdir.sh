@@ -9,7 +9,7 @@ mkdir -p "$base"
 run() { TMPDIR=$base timeout 120 "$bench" --smoke --domain "$domain" "$@" latency; }
 
 run > "$base/plain.txt"
-used=$(sed -n 's/^rmx-bench: .*workdir //p' "$base/plain.txt")
+used=$(sed -n 's/^rmx-bench: .*, workdir \([^,]*\), built for .*/\1/p' "$base/plain.txt")
 if [[ $used != "$base"/rmx-bench-* ]]; then
   echo "FAIL: the default workdir '$used' is not in \$TMPDIR ($base)"; cat "$base/plain.txt"; exit 1
 fi
