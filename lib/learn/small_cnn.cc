@@ -182,7 +182,17 @@ const MatrixXd& SmallCnn::Run(const MatrixXd& x, Trace* t) const {
 
 MatrixXd SmallCnn::Forward(const MatrixXd& x) const {
   Trace t;
-  return Run(x, &t);
+  if (x.cols() <= kForwardBlock) return Run(x, &t);
+  // A wide batch goes through in blocks of columns: its layer outputs (18 MB for 2000 traversability
+  // segments at C = 32) would leave the cache between one layer and the next. rmx-bench kernels:
+  // blocks of 16 to 256 within 10 % of each other, 1.2-1.3x faster than the whole batch at once.
+  MatrixXd out(output_.size(), x.cols()), block;
+  for (long begin = 0; begin < x.cols(); begin += kForwardBlock) {
+    const long size = std::min(kForwardBlock, x.cols() - begin);
+    block = x.middleCols(begin, size);
+    out.middleCols(begin, size) = Run(block, &t);
+  }
+  return out;
 }
 
 double SmallCnn::MseGradient(const MatrixXd& x, const MatrixXd& target, VectorXd* gradient) const {

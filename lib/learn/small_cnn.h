@@ -70,8 +70,10 @@ class SmallCnn {
   // seed gives the same bits on every standard library.
   void Initialize(uint64_t seed);
 
-  // One output column per input column. Precondition: x.rows() == input_shape().size().
+  // One output column per input column, computed kForwardBlock columns at a time. Precondition:
+  // x.rows() == input_shape().size().
   Eigen::MatrixXd Forward(const Eigen::MatrixXd& x) const;
+  static constexpr long kForwardBlock = 64;
 
   // The mean squared error over every output value of every sample, mean((f(x) - target)^2), and
   // its gradient with respect to parameters() in *gradient (resized). Preconditions: x as for

@@ -28,9 +28,6 @@ namespace {
 constexpr int kSide = 8;
 constexpr int kKernel = 3;
 constexpr int kMaxChannels = 64, kMaxHidden = 1024, kMaxBottleneck = kTraversabilityInputs - 1;
-// Segments per pass through the nets when assessing a batch (rmx-bench kernels, 2000 segments: 16
-// to 256 per block all within 10 % of each other, 1.2-1.3x faster than the whole batch at once).
-constexpr long kAssessBlock = 64;
 
 struct Architecture {
   int channels, hidden, bottleneck;
@@ -115,20 +112,11 @@ struct TraversabilityModel {
   }
   // r(t) and a(t) = log e(t; g) (§3.1) for every column of raw segments; e in metres, so that the
   // errors of two models with different scales compare.
-  // Segments go through the nets in blocks: a whole batch's layer outputs (18 MB for 2000 segments
-  // at C = 32) would leave the cache between one layer and the next.
   void Assess(const MatrixXd& t, VectorXd* cost, VectorXd* a) const {
-    const long n = t.cols();
-    cost->resize(n);
-    a->resize(n);
-    for (long begin = 0; begin < n; begin += kAssessBlock) {
-      const long size = std::min(kAssessBlock, n - begin);
-      const MatrixXd x = Normalise(t.middleCols(begin, size));
-      cost->segment(begin, size) = (cost_mean + cost_std * regressor.Forward(x).row(0).array()).matrix().transpose();
-      const MatrixXd residual = x - autoencoder.Forward(x);
-      a->segment(begin, size) =
-          (scale * residual.colwise().norm().array()).max(TraversabilityLearner::kMinError).log().matrix().transpose();
-    }
+    const MatrixXd x = Normalise(t);
+    *cost = (cost_mean + cost_std * regressor.Forward(x).row(0).array()).matrix().transpose();
+    const MatrixXd residual = x - autoencoder.Forward(x);
+    *a = (scale * residual.colwise().norm().array()).max(TraversabilityLearner::kMinError).log().matrix().transpose();
   }
   TerrainAssessment AssessOne(const VectorXd& t) const {
     VectorXd c, a;

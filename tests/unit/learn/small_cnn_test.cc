@@ -37,6 +37,17 @@ TEST(SmallCnn, ShapesAndParameterCounts) {
   EXPECT_EQ(net.Forward(MatrixXd::Zero(36, 5)).cols(), 5);
 }
 
+TEST(SmallCnn, AWideBatchAnswersAsEachColumnAlone) {
+  SmallCnn net = EveryLayer();
+  net.Initialize(3);
+  // Two full blocks of Forward's columns and a partial one.
+  const long n = 2 * SmallCnn::kForwardBlock + 5;
+  const MatrixXd x = Random(36, n, 4);
+  const MatrixXd y = net.Forward(x);
+  ASSERT_EQ(y.cols(), n);
+  for (long i = 0; i < n; i++) EXPECT_LT((y.col(i) - net.Forward(x.col(i))).cwiseAbs().maxCoeff(), 1e-12) << i;
+}
+
 TEST(SmallCnn, RefusesLayersThatDoNotFit) {
   EXPECT_EQ(SmallCnn::Make({1, 2, 2}, {L::Conv(1, 3)}).status().code(), Code::kInvalidArgument);
   EXPECT_EQ(SmallCnn::Make({1, 4, 4}, {L::Dense(5), L::Reshape({1, 2, 2})}).status().code(), Code::kInvalidArgument);

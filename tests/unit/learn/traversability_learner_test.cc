@@ -361,11 +361,11 @@ TEST_F(TraversabilityTest, PredictPreconditions) {
 }
 
 TEST_F(TraversabilityTest, ABatchAssessmentAnswersAsEachSegmentAlone) {
-  // 120 segments: one full block of the nets' passes (64) and a partial one.
+  // 120 segments: one full block of SmallCnn::Forward's columns (64) and a partial one.
   std::vector<Segment> segs = *plain_test_;
   segs.insert(segs.end(), sand_test_->begin(), sand_test_->end());
-  ASSERT_GT(segs.size(), 64u);
-  ASSERT_NE(segs.size() % 64, 0u);
+  ASSERT_GT(segs.size(), size_t(SmallCnn::kForwardBlock));
+  ASSERT_NE(segs.size() % size_t(SmallCnn::kForwardBlock), 0u);
   Eigen::MatrixXd batch(kTraversabilityInputs, long(segs.size()));
   for (size_t i = 0; i < segs.size(); i++) batch.col(long(i)) = segs[i].t;
   VectorXd cost, a;
