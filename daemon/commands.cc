@@ -186,6 +186,8 @@ Daemon::Reply Daemon::CmdStats(const core::Bytes&) {
   return core::ToCbor({{"robot_id", config_.robot_id}, {"uptime_s", uptime}, {"store", config_.store},
                        {"dds_config", bus_ ? bus_->config_source() : ""}, {"domain", config_.domain},
                        {"peers_alive", alive}, {"counters", counters}, {"learners", learners},
+                       {"last_membership_taken_mono_us", last_membership_taken_us_.load()},
+                       {"last_membership_stored_mono_us", last_membership_stored_us_.load()},
                        {"transfers", transfer_->Report()}});
 }
 
@@ -352,14 +354,19 @@ Daemon::Reply Daemon::CmdObserve(const core::Bytes& body) {
   const uint64_t now = uint64_t(std::chrono::duration_cast<std::chrono::milliseconds>(
                                     std::chrono::system_clock::now().time_since_epoch()).count());
   const core::Bytes names = core::ToCbor({{"names", scores.features}});
-  long published = 0;
+  // Stored in one transaction, then published.
+  std::vector<store::ContextRecord> records;
   for (long i = 0; i < scores.size(); i++) {
     std::vector<double> values(size_t(scores.x.cols()));
     for (long j = 0; j < scores.x.cols(); j++) values[size_t(j)] = scores.x(i, j);
-    store::ContextRecord c{config_.robot_id, scores.context_ids[size_t(i)], int64_t(now), scores.features, values};
-    RMX_RETURN_IF_ERROR(store_->PutContext(c, config_.context_keep));
-    if (bus_ && bus_->PublishMembership({config_.robot_id, c.context_id, now, values, names}).ok()) published++;
+    records.push_back({config_.robot_id, scores.context_ids[size_t(i)], int64_t(now), scores.features, std::move(values)});
   }
+  std::vector<Status> stored;
+  RMX_RETURN_IF_ERROR(store_->PutContexts(records, config_.context_keep, &stored));
+  for (const Status& s : stored) RMX_RETURN_IF_ERROR(s);
+  long published = 0;
+  for (const auto& c : records)
+    if (bus_ && bus_->PublishMembership({config_.robot_id, c.context_id, now, c.values, names}).ok()) published++;
   stats_.Inc("memberships_published", uint64_t(published));
   Json reply = {{"robot_id", config_.robot_id}, {"observed", scores.size()}, {"published", published},
                 {"properties", scores.features}};

@@ -14,9 +14,17 @@ namespace {
 // this unless one model alone is larger. Larger batches stop paying once the commit is a small part.
 constexpr size_t kIntakeBatchModels = 64;
 constexpr size_t kIntakeBatchBytes = size_t(32) << 20;
+// Received memberships per store transaction, at most.
+constexpr size_t kCommitMemberships = 256;
 
 int64_t NowMs() {
   return std::chrono::duration_cast<std::chrono::milliseconds>(std::chrono::system_clock::now().time_since_epoch())
+      .count();
+}
+
+// steady_clock is CLOCK_MONOTONIC on Linux: one clock for every process on the host.
+int64_t MonotonicUs() {
+  return std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::steady_clock::now().time_since_epoch())
       .count();
 }
 
@@ -277,24 +285,51 @@ void Daemon::OnModel(core::WireModel&& m) {
 }
 
 void Daemon::OnMembership(net::MembershipMsg&& m) {
-  control_->Post([this, m = std::move(m)] {
-    auto drop = [&](const std::string& reason) {
+  last_membership_taken_us_ = MonotonicUs();
+  // Checked in arrival order among the control executor's tasks (after the announce that made its
+  // robot a peer, before a later departure); stored in the next commit.
+  control_->Post([this, m = std::move(m)]() mutable { CheckMembership(m); });
+}
+
+void Daemon::CheckMembership(net::MembershipMsg& m) {
+  auto drop = [&](const std::string& reason) {
+    stats_.Inc("memberships_dropped");
+    stats_.Inc("memberships_dropped/" + reason);
+    spdlog::debug("dropped membership {}/{}: {}", m.robot_id, m.context_id, reason);
+  };
+  if (security_->IsRevoked(m.robot_id)) return drop("revoked");
+  if (!peers_.IsAlive(m.robot_id)) return drop("unknown_peer");
+  auto body = core::FromCbor(m.body);
+  auto names = body.ok() ? core::StringsField(*body, "names") : Result<std::vector<std::string>>(body.status());
+  if (!names.ok() || names->size() != m.values.size() || names->empty() || m.context_id.empty())
+    return drop("malformed");
+  for (double v : m.values)
+    if (!std::isnan(v) && !(v >= 0.0 && v <= 1.0)) return drop("out_of_range");
+  memberships_checked_.push_back(
+      {m.robot_id, m.context_id, int64_t(m.stamp_ms), std::move(names).value(), std::move(m.values)});
+  if (memberships_checked_.size() >= kCommitMemberships) return CommitMemberships();
+  // The first one waiting posts the commit: what is checked until it runs joins the transaction. A
+  // stopping executor takes no task; then it is committed here.
+  if (memberships_checked_.size() == 1 && !control_->Post([this] { CommitMemberships(); })) CommitMemberships();
+}
+
+void Daemon::CommitMemberships() {
+  if (memberships_checked_.empty()) return;  // committed early (a full batch)
+  std::vector<store::ContextRecord> records;
+  records.swap(memberships_checked_);
+  std::vector<Status> results;
+  (void)store_->PutContexts(records, config_.context_keep, &results);  // a failed transaction sets every result
+  const int64_t stored_us = MonotonicUs();
+  for (size_t i = 0; i < records.size(); i++) {
+    if (!results[i].ok()) {
+      spdlog::warn("store membership {}/{}: {}", records[i].robot, records[i].context_id, results[i].ToString());
       stats_.Inc("memberships_dropped");
-      stats_.Inc("memberships_dropped/" + reason);
-      spdlog::debug("dropped membership {}/{}: {}", m.robot_id, m.context_id, reason);
-    };
-    if (security_->IsRevoked(m.robot_id)) return drop("revoked");
-    if (!peers_.IsAlive(m.robot_id)) return drop("unknown_peer");
-    auto body = core::FromCbor(m.body);
-    auto names = body.ok() ? core::StringsField(*body, "names") : Result<std::vector<std::string>>(body.status());
-    if (!names.ok() || names->size() != m.values.size() || names->empty() || m.context_id.empty())
-      return drop("malformed");
-    for (double v : m.values)
-      if (!std::isnan(v) && !(v >= 0.0 && v <= 1.0)) return drop("out_of_range");
-    store::ContextRecord c{m.robot_id, m.context_id, int64_t(m.stamp_ms), std::move(names).value(), m.values};
-    if (Status s = store_->PutContext(c, config_.context_keep); !s.ok()) return drop("store");
+      stats_.Inc("memberships_dropped/store");
+      continue;
+    }
+    last_membership_stored_us_ = stored_us;
     stats_.Inc("memberships_received");
-  });
+  }
 }
 
 void Daemon::OnCertainty(net::CertaintyMsg&& m) {

@@ -3,6 +3,7 @@
 // merging and publishing run on the learn executor, the only thread that touches learners.
 #pragma once
 
+#include <atomic>
 #include <chrono>
 #include <map>
 #include <memory>
@@ -57,6 +58,8 @@ class Daemon : public net::BusHandler {
   // Model intake (model_intake.cc, control executor): verify, validate and deduplicate each model,
   // store the batch's survivors in one transaction, count and log each, then offer them to learners.
   void IntakeModels(std::vector<core::WireModel>& batch);  // payloads move out and back
+  void CheckMembership(net::MembershipMsg& m);  // control executor; queues it for the next commit
+  void CommitMemberships();                      // control executor
   void DropModel(const core::WireModel& wire, const std::string& reason, const std::string& detail);
   void MergeReceived(const core::Model& peer);  // learn executor
   // Learn executor helpers.
@@ -109,6 +112,10 @@ class Daemon : public net::BusHandler {
   std::unique_ptr<net::Bus> bus_;
   std::unique_ptr<Negotiator> negotiator_;  // control executor
   const std::chrono::steady_clock::time_point started_ = std::chrono::steady_clock::now();
+  // When the latest received membership was stored, on this host's monotonic clock (µs; 0: none yet).
+  // In stats, so a benchmark on the same host can time publish -> stored without its own poll.
+  std::atomic<int64_t> last_membership_stored_us_{0};
+  std::atomic<int64_t> last_membership_taken_us_{0};  // taken from DDS (the reader's listener)
   uint64_t incarnation_ = 0;
   mutable std::mutex views_mu_;
   std::map<std::string, std::vector<std::string>> feature_spaces_;  // learner -> feature space
@@ -120,6 +127,9 @@ class Daemon : public net::BusHandler {
   std::deque<std::string> reply_order_;
 
   std::unique_ptr<ModelBatcher> models_in_;  // received models -> IntakeModels on control_
+  // Checked memberships waiting for CommitMemberships (posted when the first is queued): the ones
+  // checked until it runs go in one store transaction. Control executor only.
+  std::vector<store::ContextRecord> memberships_checked_;
 
   // Declared last: destroyed first, so no task outlives what it uses.
   std::unique_ptr<Executor> learn_;

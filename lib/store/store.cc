@@ -1002,19 +1002,46 @@ Store::ChunkTally Store::ChunkUsage() const {
 // ---- shared-context observations -------------------------------------------------------------
 
 Status Store::PutContext(const ContextRecord& c, long keep_per_robot) {
-  if (c.names.size() != c.values.size()) return Status::InvalidArgument("context names and values differ in length");
-  const core::Bytes body = core::ToCbor({{"names", c.names}, {"values", core::BinaryDoubles(c.values.data(), c.values.size())}});
+  std::vector<Status> results;
+  Status s = PutContexts({c}, keep_per_robot, &results);
+  return s.ok() ? results[0] : s;
+}
+
+Status Store::PutContexts(const std::vector<ContextRecord>& records, long keep_per_robot, std::vector<Status>* results) {
+  results->assign(records.size(), Status::Ok());
+  std::vector<core::Bytes> bodies(records.size());
+  bool any = false;
+  for (size_t i = 0; i < records.size(); i++) {
+    const ContextRecord& c = records[i];
+    if (c.names.size() != c.values.size()) {
+      (*results)[i] = Status::InvalidArgument("context names and values differ in length")
+                          .Annotate("put context " + c.robot + "/" + c.context_id);
+      continue;
+    }
+    bodies[i] = core::ToCbor({{"names", c.names}, {"values", core::BinaryDoubles(c.values.data(), c.values.size())}});
+    any = true;
+  }
+  if (!any) return Status::Ok();
   std::lock_guard<std::mutex> lock(mu_);
-  return InTransaction(db_, [&] {
-    RMX_ASSIGN_OR_RETURN(int64_t seq, Stmt(db_, "SELECT coalesce(max(seq), 0) + 1 FROM contexts WHERE robot = ?1").Bind(c.robot).Scalar());
-    RMX_RETURN_IF_ERROR(Stmt(db_, "INSERT INTO contexts(robot, context_id, seq, stamp_ms, body) VALUES(?1, ?2, ?3, ?4, ?5) "
-                                  "ON CONFLICT(robot, context_id) DO UPDATE SET seq = excluded.seq, "
-                                  "stamp_ms = excluded.stamp_ms, body = excluded.body")
-                            .Bind(c.robot, c.context_id, seq, c.stamp_ms, body)
-                            .Run());
+  Status s = InTransaction(db_, [&]() -> Status {
+    // Prepared once for the batch.
+    Stmt next(db_, "SELECT coalesce(max(seq), 0) + 1 FROM contexts WHERE robot = ?1");
+    Stmt put(db_, "INSERT INTO contexts(robot, context_id, seq, stamp_ms, body) VALUES(?1, ?2, ?3, ?4, ?5) "
+                  "ON CONFLICT(robot, context_id) DO UPDATE SET seq = excluded.seq, "
+                  "stamp_ms = excluded.stamp_ms, body = excluded.body");
     // Bounded: the oldest observations of a robot go first.
-    return Stmt(db_, "DELETE FROM contexts WHERE robot = ?1 AND seq <= ?2").Bind(c.robot, seq - int64_t(keep_per_robot)).Run();
-  }, Durability::kCrashSafe).Annotate("put context " + c.robot + "/" + c.context_id);
+    Stmt trim(db_, "DELETE FROM contexts WHERE robot = ?1 AND seq <= ?2");
+    for (size_t i = 0; i < records.size(); i++) {
+      if (!(*results)[i].ok()) continue;
+      const ContextRecord& c = records[i];
+      RMX_ASSIGN_OR_RETURN(int64_t seq, next.Reset().Bind(c.robot).Scalar());
+      RMX_RETURN_IF_ERROR(put.Reset().Bind(c.robot, c.context_id, seq, c.stamp_ms, bodies[i]).Run());
+      RMX_RETURN_IF_ERROR(trim.Reset().Bind(c.robot, seq - int64_t(keep_per_robot)).Run());
+    }
+    return Status::Ok();
+  }, Durability::kCrashSafe).Annotate("put " + std::to_string(records.size()) + " contexts");
+  if (!s.ok()) results->assign(records.size(), s);
+  return s;
 }
 
 std::vector<ContextRecord> Store::Contexts(const std::string& robot) const {

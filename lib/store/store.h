@@ -143,6 +143,9 @@ class Store {
   // --- shared context ---------------------------------------------------------------------------
   // Stores (or replaces) one observation; keeps only the newest `keep_per_robot` of that robot.
   Status PutContext(const ContextRecord& record, long keep_per_robot);
+  // The same for several, in one transaction, each as if put after the ones before it. A record whose
+  // names and values differ in length fails alone (its result); a failed transaction sets every result.
+  Status PutContexts(const std::vector<ContextRecord>& records, long keep_per_robot, std::vector<Status>* results);
   // All stored observations of `robot`, oldest first.
   std::vector<ContextRecord> Contexts(const std::string& robot) const;
   long ContextCount(const std::string& robot) const;

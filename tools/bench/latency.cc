@@ -1,10 +1,13 @@
 // Small samples: a membership published by robot A (this process, a real net::Bus) until rmxd B has
-// stored it (its memberships_received counter moves, read by polling B's stats verb), next to
-// ddsperf ping-pong median / 2; and a burst of memberships until B has stored them all.
+// stored it (B's stats give the monotonic time of its latest stored membership, the same clock as
+// this process's on one host; polled until B's memberships_received counter moves), next to ddsperf
+// ping-pong median / 2; and a burst of memberships until B has stored them all (by B's clock too).
+#include <algorithm>
 #include <chrono>
 #include <condition_variable>
 #include <mutex>
 #include <set>
+#include <thread>
 
 #include "bench/bench.h"
 #include "bench/ddsperf.h"
@@ -36,11 +39,25 @@ class Seen : public net::BusHandler {
   std::set<std::string> seen_;
 };
 
-Result<uint64_t> Counter(tools::Team& team, const std::string& robot, const std::string& name) {
+// B's count of stored memberships, and when it stored the latest (its monotonic clock, the same
+// clock as this process's steady_clock on one host).
+struct Stored {
+  uint64_t count = 0;
+  int64_t last_us = 0;
+  int64_t taken_us = 0;  // when B's reader took the latest from DDS
+};
+
+Result<Stored> MembershipsStored(tools::Team& team, const std::string& robot) {
   RMX_ASSIGN_OR_RETURN(core::Json s, team.Call(robot, "stats", core::Json::object(), std::chrono::milliseconds(5000)));
-  const auto& c = s["counters"];
-  return c.contains(name) ? c[name].get<uint64_t>() : 0;
+  return Stored{s["counters"].value("memberships_received", uint64_t(0)),
+                s.value("last_membership_stored_mono_us", int64_t(0)), s.value("last_membership_taken_mono_us", int64_t(0))};
 }
+
+int64_t NowUs() {
+  return std::chrono::duration_cast<std::chrono::microseconds>(Clock::now().time_since_epoch()).count();
+}
+
+constexpr auto kFirstPollAfter = std::chrono::milliseconds(2);
 
 double Us(Clock::duration d) { return std::chrono::duration<double, std::micro>(d).count(); }
 
@@ -71,30 +88,41 @@ Status RunLatency(const BenchOptions& o) {
     return net::MembershipMsg{"bench-a", "ctx-" + std::to_string(seq++), 0, {0.75, 0.25}, body};
   };
 
-  Note("latency: membership A -> stored by rmxd B (upper bound: one stats poll), ddsperf ping-pong median/2, "
-       "stats verb round trip");
+  Note("latency: membership A -> stored by rmxd B (by B's clock, and as a stats poll first sees it), ddsperf "
+       "ping-pong median/2, stats verb round trip");
   const int samples = o.smoke ? 5 : 50;
   // Three measurements of o.repeats cases each: memberships one by one, ddsperf, bursts.
   tools::Progress progress("latency case", 3 * o.repeats);
   BenchOptions so = o;
   so.progress = &progress;
   const std::string of_n = "/" + std::to_string(o.repeats);
-  std::vector<double> lat, rtt;
+  std::vector<double> lat, taken, polled, rtt;
   for (int r = 0; r < samples * o.repeats; r++) {
     if (r % samples == 0) progress.Next("memberships one by one, repeat " + std::to_string(r / samples + 1) + of_n);
-    RMX_ASSIGN_OR_RETURN(uint64_t before, Counter(*team, "bench-b", "memberships_received"));
+    RMX_ASSIGN_OR_RETURN(Stored before, MembershipsStored(*team, "bench-b"));
     const auto t0 = Clock::now();
+    const int64_t t0_us = NowUs();
     RMX_RETURN_IF_ERROR(bus->PublishMembership(membership()));
+    // B's clock times it: the first poll waits, so that it does not compete with the membership for
+    // B's control thread.
+    std::this_thread::sleep_for(kFirstPollAfter);
     for (;;) {
       const auto p0 = Clock::now();
-      RMX_ASSIGN_OR_RETURN(uint64_t now, Counter(*team, "bench-b", "memberships_received"));
+      RMX_ASSIGN_OR_RETURN(Stored now, MembershipsStored(*team, "bench-b"));
       rtt.push_back(Us(Clock::now() - p0));
-      if (now > before) break;
+      if (now.count > before.count) {
+        if (now.last_us < t0_us) return Status::Internal("bench-b stored a membership before it was published");
+        lat.push_back(double(now.last_us - t0_us));
+        taken.push_back(double(now.taken_us - t0_us));
+        break;
+      }
       if (Clock::now() - t0 > std::chrono::seconds(10)) return Status::Timeout("membership not stored within 10 s");
     }
-    lat.push_back(Us(Clock::now() - t0));
+    polled.push_back(Us(Clock::now() - t0));
   }
+  Report(so, "latency", "membership A->taken from DDS by B", Summarize(taken), "us");
   Report(so, "latency", "membership A->stored by B", Summarize(lat), "us");
+  Report(so, "latency", "membership A->seen stored by a stats poll", Summarize(polled), "us");
   Report(so, "latency", "stats verb round trip", Summarize(rtt), "us");
   std::vector<double> dds;
   for (int r = 0; r < o.repeats; r++) {
@@ -108,18 +136,19 @@ Status RunLatency(const BenchOptions& o) {
   std::vector<double> rate;
   for (int r = 0; r < o.repeats; r++) {
     progress.Next("burst of " + std::to_string(burst) + " memberships, repeat " + std::to_string(r + 1) + of_n);
-    RMX_ASSIGN_OR_RETURN(uint64_t before, Counter(*team, "bench-b", "memberships_received"));
-    const auto t0 = Clock::now();
+    RMX_ASSIGN_OR_RETURN(Stored before, MembershipsStored(*team, "bench-b"));
+    const int64_t t0_us = NowUs();
     for (int i = 0; i < burst; i++) RMX_RETURN_IF_ERROR(bus->PublishMembership(membership()));
-    uint64_t got = before;
+    Stored got = before;
     RMX_RETURN_IF_ERROR(team->WaitUntil(
         [&] {
-          auto c = Counter(*team, "bench-b", "memberships_received");
-          got = c.ok() ? *c : got;
-          return got >= before + uint64_t(burst);
+          auto c = MembershipsStored(*team, "bench-b");
+          if (c.ok()) got = *c;
+          return got.count >= before.count + uint64_t(burst);
         },
         std::chrono::seconds(120), std::to_string(burst) + " memberships on bench-b"));
-    rate.push_back(burst / std::chrono::duration<double>(Clock::now() - t0).count());
+    // Until B stored the last one, by its clock: the wait's polling interval is not in the figure.
+    rate.push_back(burst / (double(std::max<int64_t>(1, got.last_us - t0_us)) / 1e6));
   }
   Report(so, "latency", "memberships stored/s (burst " + std::to_string(burst) + ")", Summarize(rate), "1/s");
   progress.Finish();

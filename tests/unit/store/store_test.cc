@@ -969,6 +969,37 @@ TEST_F(StoreTest, ContextsUpsertPerRobotAndKeepTheNewest) {
   EXPECT_EQ(st->PutContext({"robot-b", "c4", 5, {"a", "b"}, {0.5}}, 2).code(), Code::kInvalidArgument);
 }
 
+TEST_F(StoreTest, ContextsPutInOneBatchEndAsIfPutOneByOne) {
+  const std::vector<ContextRecord> records = {
+      {"robot-b", "c1", 1, {"color:red"}, {0.5}},  {"robot-c", "c1", 1, {"color:red"}, {0.125}},
+      {"robot-b", "c2", 2, {"color:red"}, {0.25}}, {"robot-b", "bad", 3, {"a", "b"}, {0.5}},
+      {"robot-b", "c1", 4, {"color:red"}, {0.75}},  // replaces, now newest
+      {"robot-b", "c3", 5, {"color:red"}, {1.0}},   // drops c2
+      {"robot-c", "c2", 2, {"color:red"}, {0.375}},
+  };
+  auto one = OpenOrDie(Path());
+  auto batch = OpenOrDie(Path("batch.db"));
+  std::vector<Code> alone;
+  for (const auto& r : records) alone.push_back(one->PutContext(r, 2).code());
+  std::vector<Status> results;
+  ASSERT_TRUE(batch->PutContexts(records, 2, &results).ok());
+  ASSERT_EQ(results.size(), records.size());
+  for (size_t i = 0; i < records.size(); i++) EXPECT_EQ(results[i].code(), alone[i]) << records[i].context_id;
+  EXPECT_EQ(results[3].code(), Code::kInvalidArgument);
+  for (const std::string robot : {"robot-b", "robot-c"}) {
+    auto a = one->Contexts(robot), b = batch->Contexts(robot);
+    ASSERT_EQ(a.size(), b.size()) << robot;
+    ASSERT_EQ(a.size(), 2u) << robot;
+    for (size_t i = 0; i < a.size(); i++) {
+      EXPECT_EQ(a[i].context_id, b[i].context_id) << robot;
+      EXPECT_EQ(a[i].stamp_ms, b[i].stamp_ms) << robot;
+      EXPECT_EQ(a[i].values, b[i].values) << robot;
+    }
+  }
+  EXPECT_EQ(batch->Contexts("robot-b")[0].context_id, "c1");
+  EXPECT_EQ(batch->Contexts("robot-b")[1].context_id, "c3");
+}
+
 TEST_F(StoreTest, DamagedStoreFailsItsIntegrityCheck) {
   {
     auto store = OpenOrDie(Path());
