@@ -210,6 +210,10 @@ Status Bus::FlushModels(int timeout_ms) {
   return DdsStatus(dds_wait_for_acks(impl_->model_w.get(), DDS_MSECS(timeout_ms)), "wait for model acks");
 }
 
+Status Bus::FlushMemberships(int timeout_ms) {
+  return DdsStatus(dds_wait_for_acks(impl_->membership_w.get(), DDS_MSECS(timeout_ms)), "wait for membership acks");
+}
+
 Status Bus::WaitForModelReaders(int count, int timeout_ms) {
   const dds_entity_t w = impl_->model_w.get();
   RMX_RETURN_IF_ERROR(DdsStatus(dds_set_status_mask(w, DDS_PUBLICATION_MATCHED_STATUS), "status mask"));

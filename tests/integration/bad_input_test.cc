@@ -73,6 +73,62 @@ TEST(BadInput, BrokenModelsAmongValidOnesInOneBurstAreDroppedOneByOne) {
   EXPECT_EQ(stored, want);
 }
 
+// Memberships over DDS: bursts of 300 in which every third is broken in one way (or, NaN, missing
+// and valid), the intake committing what queued up in one transaction: each broken one is dropped
+// and counted by its reason, the valid ones around it are stored; an unannounced robot's are all
+// dropped as unknown_peer.
+TEST(BadInput, BrokenMembershipsAmongValidOnesAreDroppedByReasonTheRestStored) {
+  const int kDomain = 119;
+  TempDir dir;
+  auto b = StartRmxd(dir, RobotConfig("robot-b", kDomain, dir.File("b.db")));
+  auto inject = [&](const std::string& owner, const std::vector<std::string>& extra) {
+    std::vector<std::string> argv = {Bin("rmx-inject"), "--domain", std::to_string(kDomain), "--owner", owner,
+                                     "--memberships", "300", "--broken-every", "3", "--wait-for", "robot-b",
+                                     "--timeout-ms", ScaledMs(10000)};
+    argv.insert(argv.end(), extra.begin(), extra.end());
+    return RunCommand(argv, 60);
+  };
+  auto observations = [&](const std::string& peer) -> long {
+    CmdResult m = Ctl(kDomain, "robot-b", {"mappings"});
+    if (m.rc != 0) return -1;
+    for (const auto& e : m.json["peer_observations"])
+      if (e["peer"] == peer) return e["observations"].get<long>();
+    return 0;
+  };
+  struct Case { const char* mode; const char* reason; uint64_t stored; };
+  const Case cases[] = {{"malformed", "memberships_dropped/malformed", 200},
+                        {"out-of-range", "memberships_dropped/out_of_range", 200},
+                        {"empty-context", "memberships_dropped/malformed", 200},
+                        {"nan", nullptr, 300}};
+  uint64_t received = 0, dropped = 0;
+  for (const Case& c : cases) {
+    const std::string owner = std::string("peer-") + c.mode;
+    const uint64_t before = c.reason ? Counter(kDomain, "robot-b", c.reason) : 0;
+    CmdResult inj = inject(owner, {"--membership-mode", c.mode});
+    ASSERT_EQ(inj.rc, 0) << c.mode << ": " << inj.err;
+    received += c.stored;
+    dropped += 300 - c.stored;
+    ASSERT_GE(WaitUntil([&] { return Counter(kDomain, "robot-b", "memberships_received") +
+                                         Counter(kDomain, "robot-b", "memberships_dropped") >= received + dropped; }, 20), 0)
+        << c.mode << b->Log();
+    EXPECT_EQ(Counter(kDomain, "robot-b", "memberships_received"), received) << c.mode;
+    EXPECT_EQ(Counter(kDomain, "robot-b", "memberships_dropped"), dropped) << c.mode;
+    if (c.reason) {
+      EXPECT_EQ(Counter(kDomain, "robot-b", c.reason), before + 300 - c.stored) << c.mode;
+    }
+    EXPECT_EQ(observations(owner), long(c.stored)) << c.mode;
+  }
+  EXPECT_EQ(Counter(kDomain, "robot-b", "memberships_dropped/malformed"), 200u);
+  EXPECT_EQ(Counter(kDomain, "robot-b", "memberships_dropped/out_of_range"), 100u);
+  // A robot that never announced itself: nothing of it is kept.
+  ASSERT_EQ(inject("stranger", {"--no-announce"}).rc, 0);
+  ASSERT_GE(WaitUntil([&] { return Counter(kDomain, "robot-b", "memberships_dropped/unknown_peer") >= 300; }, 20), 0)
+      << b->Log();
+  EXPECT_EQ(Counter(kDomain, "robot-b", "memberships_received"), received);
+  CmdResult stats = Ctl(kDomain, "robot-b", {"stats"});
+  std::printf("measured: membership drops by reason: %s\n", stats.json["counters"].dump().c_str());
+}
+
 TEST(BadInput, ConfigErrorsExitTwoWithOneLineNamingTheField) {
   TempDir dir;
   Json good = RobotConfig("robot-x", 112, dir.File("x.db"));

@@ -1,8 +1,9 @@
 // rmx-inject: a test utility that joins the domain as a fake robot and publishes one property model,
-// valid or deliberately broken, so tests can show what a daemon does with bad input. Never needed
-// in production. Exit codes: 0 published (and acknowledged), 1 failure, 2 usage error.
+// valid or deliberately broken (or several, or memberships), so tests can show what a daemon does
+// with bad input. Never needed in production. Exit codes: 0 published (and acknowledged), 1 failure, 2 usage error.
 #include <CLI/CLI.hpp>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <mutex>
 #include <thread>
@@ -79,6 +80,36 @@ rmx::Status SignAs(core::WireModel& wire, const std::string& team_dir, const std
   return rmx::Status::Ok();
 }
 
+// --memberships: announces `owner` (unless not `announce`), waits `lead_ms`, publishes `n` memberships (every `every`-th as
+// `mode`) and waits for their acknowledgement.
+static int PublishMemberships(net::Bus& bus, const std::string& owner, int n, const std::string& mode, int every,
+                              bool announce, int lead_ms, int timeout_ms) {
+  if (announce) {
+    if (rmx::Status s = bus.Announce({owner, "rmx-inject", net::kProtocolVersion, 1, core::ToCbor(core::Json::object())});
+        !s.ok())
+      return std::fprintf(stderr, "rmx-inject: %s\n", s.ToString().c_str()), 1;
+    std::this_thread::sleep_for(std::chrono::milliseconds(lead_ms));
+  }
+  const core::Bytes two = core::ToCbor({{"names", {"color:red", "color:green"}}});
+  const core::Bytes one = core::ToCbor({{"names", {"color:red"}}});
+  int broken = 0;
+  for (int i = 0; i < n; i++) {
+    const std::string this_mode = i % every == every - 1 ? mode : "valid";
+    net::MembershipMsg m{owner, "ctx-" + std::to_string(i), uint64_t(i + 1), {0.75, 0.25}, two};
+    if (this_mode == "malformed") m.body = one;  // one name for two values
+    if (this_mode == "out-of-range") m.values[1] = 1.5;
+    if (this_mode == "nan") m.values[1] = std::nan("");  // missing: valid
+    if (this_mode == "empty-context") m.context_id.clear();
+    if (this_mode != "valid") broken++;
+    if (rmx::Status s = bus.PublishMembership(m); !s.ok())
+      return std::fprintf(stderr, "rmx-inject: %s\n", s.ToString().c_str()), 1;
+  }
+  if (rmx::Status s = bus.FlushMemberships(timeout_ms); !s.ok())
+    return std::fprintf(stderr, "rmx-inject: %s\n", s.ToString().c_str()), 1;
+  std::printf("published %d memberships (%d valid, %d %s)\n", n, n - broken, broken, mode.c_str());
+  return 0;
+}
+
 int main(int argc, char** argv) {
   rmx::core::UseHugePagesForMalloc(argv);  // as rmxd does
   rmx::core::KeepFreedMemoryForReuse();
@@ -117,6 +148,19 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"valid", "flip-payload", "flip-meta", "unknown-kind", "newer-schema", "bad-payload", "tamper-signed"}));
   app.add_option("--broken-every", broken_every, "with --count: apply --mode only to every K-th model, the rest valid")
       ->check(CLI::Range(1, 100000));
+  int memberships = 0, announce_lead_ms = 1000;
+  std::string membership_mode = "valid";
+  app.add_option("--memberships", memberships,
+                 "publish this many memberships (contexts ctx-0 .. ctx-(N-1), properties color:red and color:green) "
+                 "instead of models, after announcing OWNER as a peer")
+      ->check(CLI::Range(1, 1000000));
+  app.add_option("--membership-mode", membership_mode,
+                 "with --memberships: what every K-th one (--broken-every) is, the rest valid")
+      ->check(CLI::IsMember({"valid", "malformed", "out-of-range", "nan", "empty-context"}));
+  app.add_option("--announce-lead-ms", announce_lead_ms,
+                 "with --memberships: wait this long after announcing, so the robot takes OWNER as a peer first");
+  bool no_announce = false;
+  app.add_flag("--no-announce", no_announce, "with --memberships: do not announce OWNER (an unknown peer's memberships)");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -161,6 +205,9 @@ int main(int argc, char** argv) {
     if (rmx::Status s = (*bus)->WaitForModelReaders(readers, timeout_ms); !s.ok())
       return std::fprintf(stderr, "rmx-inject: %s\n", s.ToString().c_str()), 1;
   }
+  if (memberships > 0)
+    return PublishMemberships(**bus, owner, memberships, membership_mode, broken_every, !no_announce, announce_lead_ms,
+                              timeout_ms);
   const long long start_us = wall_us();
   size_t bytes = 0;
   if (chunked) {
