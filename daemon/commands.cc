@@ -382,6 +382,8 @@ Daemon::Reply Daemon::ObserveCertainties(const std::vector<std::string>& learner
   const int64_t now = std::chrono::duration_cast<std::chrono::milliseconds>(
                           std::chrono::system_clock::now().time_since_epoch()).count();
   long published = 0, unpredictable = 0;
+  // Stored in one transaction, then published.
+  std::vector<store::CertaintyRecord> records;
   for (const auto& learner : learners) {
     RMX_ASSIGN_OR_RETURN(std::vector<RowPrediction> predicted, host_.Predict(learner, rows));
     for (const auto& r : predicted) {
@@ -395,11 +397,14 @@ Daemon::Reply Daemon::ObserveCertainties(const std::vector<std::string>& learner
         unpredictable++;
         continue;
       }
-      store::CertaintyRecord c{config_.robot_id, learner, r.context_id, now, cost, -a};
-      RMX_RETURN_IF_ERROR(store_->PutCertainty(c, config_.context_keep));
-      if (bus_ && bus_->PublishCertainty({config_.robot_id, learner, r.context_id, cost, -a, {}}).ok()) published++;
+      records.push_back({config_.robot_id, learner, r.context_id, now, cost, -a});
     }
   }
+  std::vector<Status> stored;
+  RMX_RETURN_IF_ERROR(store_->PutCertainties(records, config_.context_keep, &stored));
+  for (const Status& s : stored) RMX_RETURN_IF_ERROR(s);
+  for (const auto& c : records)
+    if (bus_ && bus_->PublishCertainty({c.robot, c.learner, c.context_id, c.prediction, c.certainty, {}}).ok()) published++;
   stats_.Inc("certainties_published", uint64_t(published));
   if (unpredictable) stats_.Inc("certainties_unpredictable", uint64_t(unpredictable));
   return core::ToCbor({{"robot_id", config_.robot_id}, {"observed", rows.size()}, {"certainties_published", published},

@@ -14,8 +14,8 @@ namespace {
 // this unless one model alone is larger. Larger batches stop paying once the commit is a small part.
 constexpr size_t kIntakeBatchModels = 64;
 constexpr size_t kIntakeBatchBytes = size_t(32) << 20;
-// Received memberships per store transaction, at most.
-constexpr size_t kCommitMemberships = 256;
+// Received memberships (certainties) per store transaction, at most.
+constexpr size_t kCommitBatch = 256;
 
 int64_t NowMs() {
   return std::chrono::duration_cast<std::chrono::milliseconds>(std::chrono::system_clock::now().time_since_epoch())
@@ -73,6 +73,10 @@ Daemon::Daemon(core::Config config, std::unique_ptr<store::Store> store, std::un
   control_ = std::make_unique<Executor>("control", Executor::Mode::kHeld);  // released by Start()
   // Models that arrive whole are batched (one store transaction for what queued up); a reassembled
   // chunked one goes alone, so that Transfer::Verify sees its outcome.
+  memberships_checked_ = std::make_unique<CommitQueue<store::ContextRecord>>(
+      control_.get(), kCommitBatch, [this](std::vector<store::ContextRecord>&& r) { CommitMemberships(std::move(r)); });
+  certainties_checked_ = std::make_unique<CommitQueue<store::CertaintyRecord>>(
+      control_.get(), kCommitBatch, [this](std::vector<store::CertaintyRecord>&& r) { CommitCertainties(std::move(r)); });
   models_in_ = std::make_unique<ModelBatcher>(
       control_.get(), [this](std::vector<core::WireModel>&& batch) { IntakeModels(batch); }, kIntakeBatchModels,
       kIntakeBatchBytes);
@@ -305,18 +309,10 @@ void Daemon::CheckMembership(net::MembershipMsg& m) {
     return drop("malformed");
   for (double v : m.values)
     if (!std::isnan(v) && !(v >= 0.0 && v <= 1.0)) return drop("out_of_range");
-  memberships_checked_.push_back(
-      {m.robot_id, m.context_id, int64_t(m.stamp_ms), std::move(names).value(), std::move(m.values)});
-  if (memberships_checked_.size() >= kCommitMemberships) return CommitMemberships();
-  // The first one waiting posts the commit: what is checked until it runs joins the transaction. A
-  // stopping executor takes no task; then it is committed here.
-  if (memberships_checked_.size() == 1 && !control_->Post([this] { CommitMemberships(); })) CommitMemberships();
+  memberships_checked_->Add({m.robot_id, m.context_id, int64_t(m.stamp_ms), std::move(names).value(), std::move(m.values)});
 }
 
-void Daemon::CommitMemberships() {
-  if (memberships_checked_.empty()) return;  // committed early (a full batch)
-  std::vector<store::ContextRecord> records;
-  records.swap(memberships_checked_);
+void Daemon::CommitMemberships(std::vector<store::ContextRecord>&& records) {
   std::vector<Status> results;
   (void)store_->PutContexts(records, config_.context_keep, &results);  // a failed transaction sets every result
   const int64_t stored_us = MonotonicUs();
@@ -333,21 +329,36 @@ void Daemon::CommitMemberships() {
 }
 
 void Daemon::OnCertainty(net::CertaintyMsg&& m) {
-  control_->Post([this, m = std::move(m)] {
-    auto drop = [&](const std::string& reason) {
+  control_->Post([this, m = std::move(m)] { CheckCertainty(m); });
+}
+
+void Daemon::CheckCertainty(const net::CertaintyMsg& m) {
+  auto drop = [&](const std::string& reason) {
+    stats_.Inc("certainties_dropped");
+    stats_.Inc("certainties_dropped/" + reason);
+    spdlog::debug("dropped certainty {}/{}/{}: {}", m.robot_id, m.learner, m.context_id, reason);
+  };
+  if (m.robot_id == config_.robot_id) return;  // our own, already stored when published
+  if (security_->IsRevoked(m.robot_id)) return drop("revoked");
+  if (!peers_.IsAlive(m.robot_id)) return drop("unknown_peer");
+  if (m.context_id.empty() || m.learner.empty()) return drop("malformed");
+  if (!std::isfinite(m.prediction) || !std::isfinite(m.certainty)) return drop("not_finite");
+  certainties_checked_->Add({m.robot_id, m.learner, m.context_id, NowMs(), m.prediction, m.certainty});
+}
+
+void Daemon::CommitCertainties(std::vector<store::CertaintyRecord>&& records) {
+  std::vector<Status> results;
+  (void)store_->PutCertainties(records, config_.context_keep, &results);  // a failed transaction sets every result
+  for (size_t i = 0; i < records.size(); i++) {
+    if (!results[i].ok()) {
+      spdlog::warn("store certainty {}/{}/{}: {}", records[i].robot, records[i].learner, records[i].context_id,
+                   results[i].ToString());
       stats_.Inc("certainties_dropped");
-      stats_.Inc("certainties_dropped/" + reason);
-      spdlog::debug("dropped certainty {}/{}/{}: {}", m.robot_id, m.learner, m.context_id, reason);
-    };
-    if (m.robot_id == config_.robot_id) return;  // our own, already stored when published
-    if (security_->IsRevoked(m.robot_id)) return drop("revoked");
-    if (!peers_.IsAlive(m.robot_id)) return drop("unknown_peer");
-    if (m.context_id.empty() || m.learner.empty()) return drop("malformed");
-    if (!std::isfinite(m.prediction) || !std::isfinite(m.certainty)) return drop("not_finite");
-    store::CertaintyRecord c{m.robot_id, m.learner, m.context_id, NowMs(), m.prediction, m.certainty};
-    if (Status s = store_->PutCertainty(c, config_.context_keep); !s.ok()) return drop("store");
+      stats_.Inc("certainties_dropped/store");
+      continue;
+    }
     stats_.Inc("certainties_received");
-  });
+  }
 }
 
 void Daemon::OnLabel(net::LabelMsg&& m) {

@@ -11,6 +11,7 @@
 #include <string>
 
 #include "core/config.h"
+#include "commit_queue.h"
 #include "executor.h"
 #include "learn/registry.h"
 #include "learner_host.h"
@@ -58,8 +59,10 @@ class Daemon : public net::BusHandler {
   // Model intake (model_intake.cc, control executor): verify, validate and deduplicate each model,
   // store the batch's survivors in one transaction, count and log each, then offer them to learners.
   void IntakeModels(std::vector<core::WireModel>& batch);  // payloads move out and back
-  void CheckMembership(net::MembershipMsg& m);  // control executor; queues it for the next commit
-  void CommitMemberships();                      // control executor
+  void CheckMembership(net::MembershipMsg& m);   // control executor; queues it for the next commit
+  void CommitMemberships(std::vector<store::ContextRecord>&& records);
+  void CheckCertainty(const net::CertaintyMsg& m);  // the same for certainties
+  void CommitCertainties(std::vector<store::CertaintyRecord>&& records);
   void DropModel(const core::WireModel& wire, const std::string& reason, const std::string& detail);
   void MergeReceived(const core::Model& peer);  // learn executor
   // Learn executor helpers.
@@ -127,9 +130,10 @@ class Daemon : public net::BusHandler {
   std::deque<std::string> reply_order_;
 
   std::unique_ptr<ModelBatcher> models_in_;  // received models -> IntakeModels on control_
-  // Checked memberships waiting for CommitMemberships (posted when the first is queued): the ones
-  // checked until it runs go in one store transaction. Control executor only.
-  std::vector<store::ContextRecord> memberships_checked_;
+  // Checked memberships and certainties waiting to be stored, one transaction for what was checked
+  // until the commit runs (commit_queue.h). Control executor only; created with control_.
+  std::unique_ptr<CommitQueue<store::ContextRecord>> memberships_checked_;
+  std::unique_ptr<CommitQueue<store::CertaintyRecord>> certainties_checked_;
 
   // Declared last: destroyed first, so no task outlives what it uses.
   std::unique_ptr<Executor> learn_;

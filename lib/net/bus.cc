@@ -210,8 +210,10 @@ Status Bus::FlushModels(int timeout_ms) {
   return DdsStatus(dds_wait_for_acks(impl_->model_w.get(), DDS_MSECS(timeout_ms)), "wait for model acks");
 }
 
-Status Bus::FlushMemberships(int timeout_ms) {
-  return DdsStatus(dds_wait_for_acks(impl_->membership_w.get(), DDS_MSECS(timeout_ms)), "wait for membership acks");
+Status Bus::FlushStreams(int timeout_ms) {
+  RMX_RETURN_IF_ERROR(
+      DdsStatus(dds_wait_for_acks(impl_->membership_w.get(), DDS_MSECS(timeout_ms)), "wait for membership acks"));
+  return DdsStatus(dds_wait_for_acks(impl_->certainty_w.get(), DDS_MSECS(timeout_ms)), "wait for certainty acks");
 }
 
 Status Bus::WaitForModelReaders(int count, int timeout_ms) {

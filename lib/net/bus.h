@@ -80,8 +80,8 @@ class Bus {
   const std::string& model_writer_error() const;
   // Waits until every matched reader acknowledged our model samples (or the timeout passed: kTimeout).
   Status FlushModels(int timeout_ms);
-  // The same for our membership samples.
-  Status FlushMemberships(int timeout_ms);
+  // The same for our membership and certainty samples.
+  Status FlushStreams(int timeout_ms);
   // Waits until our model writer is matched with at least `count` readers (kTimeout otherwise). A
   // short-lived publisher must wait for this: what it writes before matching reaches only late
   // joiners, and it may be gone by then.

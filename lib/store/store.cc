@@ -3,6 +3,7 @@
 #include <spdlog/spdlog.h>
 #include <sqlite3.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstring>
@@ -1001,6 +1002,35 @@ Store::ChunkTally Store::ChunkUsage() const {
 
 // ---- shared-context observations -------------------------------------------------------------
 
+namespace {
+
+// Records of a table bounded per robot (contexts, certainties), put in one transaction, each as if
+// after the ones before it: the record takes its robot's next seq through `next`, is upserted by
+// `upsert(stmt, record, seq, i)` and the robot's oldest beyond `keep` are removed by `trim`.
+// `results` holds each record's own error (set by the caller, kept) or the transaction's.
+template <typename Record, typename Upsert>
+Status PutBounded(sqlite3* db, const std::vector<Record>& records, long keep, std::vector<Status>* results,
+                  const char* next_sql, const char* upsert_sql, const char* trim_sql, const Upsert& upsert,
+                  const std::string& what) {
+  if (std::none_of(results->begin(), results->end(), [](const Status& s) { return s.ok(); })) return Status::Ok();
+  Status s = InTransaction(db, [&]() -> Status {
+    // Prepared once for the batch.
+    Stmt next(db, next_sql), put(db, upsert_sql), trim(db, trim_sql);
+    for (size_t i = 0; i < records.size(); i++) {
+      if (!(*results)[i].ok()) continue;
+      const Record& r = records[i];
+      RMX_ASSIGN_OR_RETURN(int64_t seq, next.Reset().Bind(r.robot).Scalar());
+      RMX_RETURN_IF_ERROR(upsert(put.Reset(), r, seq, i).Run());
+      RMX_RETURN_IF_ERROR(trim.Reset().Bind(r.robot, seq - int64_t(keep)).Run());  // the oldest go first
+    }
+    return Status::Ok();
+  }, Durability::kCrashSafe).Annotate("put " + std::to_string(records.size()) + " " + what);
+  if (!s.ok()) results->assign(records.size(), s);
+  return s;
+}
+
+}  // namespace
+
 Status Store::PutContext(const ContextRecord& c, long keep_per_robot) {
   std::vector<Status> results;
   Status s = PutContexts({c}, keep_per_robot, &results);
@@ -1010,7 +1040,6 @@ Status Store::PutContext(const ContextRecord& c, long keep_per_robot) {
 Status Store::PutContexts(const std::vector<ContextRecord>& records, long keep_per_robot, std::vector<Status>* results) {
   results->assign(records.size(), Status::Ok());
   std::vector<core::Bytes> bodies(records.size());
-  bool any = false;
   for (size_t i = 0; i < records.size(); i++) {
     const ContextRecord& c = records[i];
     if (c.names.size() != c.values.size()) {
@@ -1019,29 +1048,17 @@ Status Store::PutContexts(const std::vector<ContextRecord>& records, long keep_p
       continue;
     }
     bodies[i] = core::ToCbor({{"names", c.names}, {"values", core::BinaryDoubles(c.values.data(), c.values.size())}});
-    any = true;
   }
-  if (!any) return Status::Ok();
   std::lock_guard<std::mutex> lock(mu_);
-  Status s = InTransaction(db_, [&]() -> Status {
-    // Prepared once for the batch.
-    Stmt next(db_, "SELECT coalesce(max(seq), 0) + 1 FROM contexts WHERE robot = ?1");
-    Stmt put(db_, "INSERT INTO contexts(robot, context_id, seq, stamp_ms, body) VALUES(?1, ?2, ?3, ?4, ?5) "
-                  "ON CONFLICT(robot, context_id) DO UPDATE SET seq = excluded.seq, "
-                  "stamp_ms = excluded.stamp_ms, body = excluded.body");
-    // Bounded: the oldest observations of a robot go first.
-    Stmt trim(db_, "DELETE FROM contexts WHERE robot = ?1 AND seq <= ?2");
-    for (size_t i = 0; i < records.size(); i++) {
-      if (!(*results)[i].ok()) continue;
-      const ContextRecord& c = records[i];
-      RMX_ASSIGN_OR_RETURN(int64_t seq, next.Reset().Bind(c.robot).Scalar());
-      RMX_RETURN_IF_ERROR(put.Reset().Bind(c.robot, c.context_id, seq, c.stamp_ms, bodies[i]).Run());
-      RMX_RETURN_IF_ERROR(trim.Reset().Bind(c.robot, seq - int64_t(keep_per_robot)).Run());
-    }
-    return Status::Ok();
-  }, Durability::kCrashSafe).Annotate("put " + std::to_string(records.size()) + " contexts");
-  if (!s.ok()) results->assign(records.size(), s);
-  return s;
+  return PutBounded(
+      db_, records, keep_per_robot, results, "SELECT coalesce(max(seq), 0) + 1 FROM contexts WHERE robot = ?1",
+      "INSERT INTO contexts(robot, context_id, seq, stamp_ms, body) VALUES(?1, ?2, ?3, ?4, ?5) "
+      "ON CONFLICT(robot, context_id) DO UPDATE SET seq = excluded.seq, stamp_ms = excluded.stamp_ms, body = excluded.body",
+      "DELETE FROM contexts WHERE robot = ?1 AND seq <= ?2",
+      [&](Stmt& put, const ContextRecord& c, int64_t seq, size_t i) -> Stmt& {
+        return put.Bind(c.robot, c.context_id, seq, c.stamp_ms, bodies[i]);
+      },
+      "contexts");
 }
 
 std::vector<ContextRecord> Store::Contexts(const std::string& robot) const {
@@ -1114,19 +1131,31 @@ Result<long> Store::PruneVersions(const std::string& owner, const std::string& l
 // ---- shared-context certainty scores ---------------------------------------------------------
 
 Status Store::PutCertainty(const CertaintyRecord& c, long keep_per_robot) {
-  if (!std::isfinite(c.prediction) || !std::isfinite(c.certainty))
-    return Status::InvalidArgument("certainty record holds a non-finite number");
+  std::vector<Status> results;
+  Status s = PutCertainties({c}, keep_per_robot, &results);
+  return s.ok() ? results[0] : s;
+}
+
+Status Store::PutCertainties(const std::vector<CertaintyRecord>& records, long keep_per_robot,
+                             std::vector<Status>* results) {
+  results->assign(records.size(), Status::Ok());
+  for (size_t i = 0; i < records.size(); i++) {
+    const CertaintyRecord& c = records[i];
+    if (!std::isfinite(c.prediction) || !std::isfinite(c.certainty))
+      (*results)[i] = Status::InvalidArgument("certainty record holds a non-finite number")
+                          .Annotate("put certainty " + c.robot + "/" + c.learner + "/" + c.context_id);
+  }
   std::lock_guard<std::mutex> lock(mu_);
-  return InTransaction(db_, [&] {
-    RMX_ASSIGN_OR_RETURN(int64_t seq, Stmt(db_, "SELECT coalesce(max(seq), 0) + 1 FROM certainties WHERE robot = ?1").Bind(c.robot).Scalar());
-    RMX_RETURN_IF_ERROR(Stmt(db_, "INSERT INTO certainties(robot, learner, context_id, seq, stamp_ms, prediction, certainty) "
-                                  "VALUES(?1, ?2, ?3, ?4, ?5, ?6, ?7) ON CONFLICT(robot, learner, context_id) DO UPDATE SET "
-                                  "seq = excluded.seq, stamp_ms = excluded.stamp_ms, prediction = excluded.prediction, "
-                                  "certainty = excluded.certainty")
-                            .Bind(c.robot, c.learner, c.context_id, seq, c.stamp_ms, c.prediction, c.certainty)
-                            .Run());
-    return Stmt(db_, "DELETE FROM certainties WHERE robot = ?1 AND seq <= ?2").Bind(c.robot, seq - int64_t(keep_per_robot)).Run();
-  }, Durability::kCrashSafe).Annotate("put certainty " + c.robot + "/" + c.learner + "/" + c.context_id);
+  return PutBounded(
+      db_, records, keep_per_robot, results, "SELECT coalesce(max(seq), 0) + 1 FROM certainties WHERE robot = ?1",
+      "INSERT INTO certainties(robot, learner, context_id, seq, stamp_ms, prediction, certainty) "
+      "VALUES(?1, ?2, ?3, ?4, ?5, ?6, ?7) ON CONFLICT(robot, learner, context_id) DO UPDATE SET "
+      "seq = excluded.seq, stamp_ms = excluded.stamp_ms, prediction = excluded.prediction, certainty = excluded.certainty",
+      "DELETE FROM certainties WHERE robot = ?1 AND seq <= ?2",
+      [](Stmt& put, const CertaintyRecord& c, int64_t seq, size_t) -> Stmt& {
+        return put.Bind(c.robot, c.learner, c.context_id, seq, c.stamp_ms, c.prediction, c.certainty);
+      },
+      "certainties");
 }
 
 std::vector<CertaintyRecord> Store::Certainties(const std::string& robot) const {

@@ -179,6 +179,10 @@ class Store {
   // Stores (or replaces) one score; keeps only the newest `keep_per_robot` of that robot.
   // kInvalidArgument for a non-finite prediction or certainty.
   Status PutCertainty(const CertaintyRecord& record, long keep_per_robot);
+  // The same for several, in one transaction, each as if put after the ones before it; a non-finite
+  // record fails alone (its result), a failed transaction sets every result.
+  Status PutCertainties(const std::vector<CertaintyRecord>& records, long keep_per_robot,
+                        std::vector<Status>* results);
   // All stored scores of `robot` (every learner), oldest first.
   std::vector<CertaintyRecord> Certainties(const std::string& robot) const;
   long CertaintyCount(const std::string& robot) const;

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <map>
 #include <set>
 
 #include "integration/harness.h"
@@ -73,60 +74,74 @@ TEST(BadInput, BrokenModelsAmongValidOnesInOneBurstAreDroppedOneByOne) {
   EXPECT_EQ(stored, want);
 }
 
-// Memberships over DDS: bursts of 300 in which every third is broken in one way (or, NaN, missing
-// and valid), the intake committing what queued up in one transaction: each broken one is dropped
-// and counted by its reason, the valid ones around it are stored; an unannounced robot's are all
-// dropped as unknown_peer.
-TEST(BadInput, BrokenMembershipsAmongValidOnesAreDroppedByReasonTheRestStored) {
-  const int kDomain = 119;
+// Memberships or certainty scores over DDS (`kind`: rmx-inject's --memberships or --certainties):
+// bursts of 300 in which every third is broken one way (or valid: a NaN membership is a missing
+// one), which the intake checks one by one and commits in transactions of what queued up. Each broken
+// one is dropped and counted by its reason, the valid ones around it are stored (B's mappings verb
+// counts them per peer); an unannounced robot's are all dropped as unknown_peer.
+struct StreamCase {
+  const char* mode;
+  const char* reason;  // counter suffix; nullptr: all valid
+  long stored;
+};
+
+void BrokenStreamSamplesAreDroppedByReason(int domain, const std::string& kind, const std::string& counter,
+                                           const std::string& per_peer, const std::vector<StreamCase>& cases) {
   TempDir dir;
-  auto b = StartRmxd(dir, RobotConfig("robot-b", kDomain, dir.File("b.db")));
+  auto b = StartRmxd(dir, RobotConfig("robot-b", domain, dir.File("b.db")));
+  auto count = [&](const std::string& name) { return Counter(domain, "robot-b", counter + name); };
   auto inject = [&](const std::string& owner, const std::vector<std::string>& extra) {
-    std::vector<std::string> argv = {Bin("rmx-inject"), "--domain", std::to_string(kDomain), "--owner", owner,
-                                     "--memberships", "300", "--broken-every", "3", "--wait-for", "robot-b",
+    std::vector<std::string> argv = {Bin("rmx-inject"), "--domain", std::to_string(domain), "--owner", owner,
+                                     "--" + kind, "300", "--broken-every", "3", "--wait-for", "robot-b",
                                      "--timeout-ms", ScaledMs(10000)};
     argv.insert(argv.end(), extra.begin(), extra.end());
     return RunCommand(argv, 60);
   };
-  auto observations = [&](const std::string& peer) -> long {
-    CmdResult m = Ctl(kDomain, "robot-b", {"mappings"});
+  auto stored = [&](const std::string& peer) -> long {
+    CmdResult m = Ctl(domain, "robot-b", {"mappings"});
     if (m.rc != 0) return -1;
     for (const auto& e : m.json["peer_observations"])
-      if (e["peer"] == peer) return e["observations"].get<long>();
+      if (e["peer"] == peer) return e[per_peer].get<long>();
     return 0;
   };
-  struct Case { const char* mode; const char* reason; uint64_t stored; };
-  const Case cases[] = {{"malformed", "memberships_dropped/malformed", 200},
-                        {"out-of-range", "memberships_dropped/out_of_range", 200},
-                        {"empty-context", "memberships_dropped/malformed", 200},
-                        {"nan", nullptr, 300}};
   uint64_t received = 0, dropped = 0;
-  for (const Case& c : cases) {
+  std::map<std::string, uint64_t> by_reason;
+  for (const StreamCase& c : cases) {
     const std::string owner = std::string("peer-") + c.mode;
-    const uint64_t before = c.reason ? Counter(kDomain, "robot-b", c.reason) : 0;
-    CmdResult inj = inject(owner, {"--membership-mode", c.mode});
+    CmdResult inj = inject(owner, {"--sample-mode", c.mode});
     ASSERT_EQ(inj.rc, 0) << c.mode << ": " << inj.err;
-    received += c.stored;
-    dropped += 300 - c.stored;
-    ASSERT_GE(WaitUntil([&] { return Counter(kDomain, "robot-b", "memberships_received") +
-                                         Counter(kDomain, "robot-b", "memberships_dropped") >= received + dropped; }, 20), 0)
+    received += uint64_t(c.stored);
+    dropped += uint64_t(300 - c.stored);
+    if (c.reason) by_reason[c.reason] += uint64_t(300 - c.stored);
+    ASSERT_GE(WaitUntil([&] { return count("_received") + count("_dropped") >= received + dropped; }, 20), 0)
         << c.mode << b->Log();
-    EXPECT_EQ(Counter(kDomain, "robot-b", "memberships_received"), received) << c.mode;
-    EXPECT_EQ(Counter(kDomain, "robot-b", "memberships_dropped"), dropped) << c.mode;
-    if (c.reason) {
-      EXPECT_EQ(Counter(kDomain, "robot-b", c.reason), before + 300 - c.stored) << c.mode;
-    }
-    EXPECT_EQ(observations(owner), long(c.stored)) << c.mode;
+    EXPECT_EQ(count("_received"), received) << c.mode;
+    EXPECT_EQ(count("_dropped"), dropped) << c.mode;
+    for (const auto& [reason, n] : by_reason) EXPECT_EQ(count("_dropped/" + reason), n) << c.mode << ": " << reason;
+    EXPECT_EQ(stored(owner), c.stored) << c.mode;
   }
-  EXPECT_EQ(Counter(kDomain, "robot-b", "memberships_dropped/malformed"), 200u);
-  EXPECT_EQ(Counter(kDomain, "robot-b", "memberships_dropped/out_of_range"), 100u);
   // A robot that never announced itself: nothing of it is kept.
   ASSERT_EQ(inject("stranger", {"--no-announce"}).rc, 0);
-  ASSERT_GE(WaitUntil([&] { return Counter(kDomain, "robot-b", "memberships_dropped/unknown_peer") >= 300; }, 20), 0)
-      << b->Log();
-  EXPECT_EQ(Counter(kDomain, "robot-b", "memberships_received"), received);
-  CmdResult stats = Ctl(kDomain, "robot-b", {"stats"});
-  std::printf("measured: membership drops by reason: %s\n", stats.json["counters"].dump().c_str());
+  ASSERT_GE(WaitUntil([&] { return count("_dropped/unknown_peer") >= 300; }, 20), 0) << b->Log();
+  EXPECT_EQ(count("_received"), received);
+  CmdResult stats = Ctl(domain, "robot-b", {"stats"});
+  std::printf("measured: %s drops by reason: %s\n", kind.c_str(), stats.json["counters"].dump().c_str());
+}
+
+TEST(BadInput, BrokenMembershipsAmongValidOnesAreDroppedByReasonTheRestStored) {
+  BrokenStreamSamplesAreDroppedByReason(119, "memberships", "memberships", "observations",
+                                        {{"malformed", "malformed", 200},
+                                         {"out-of-range", "out_of_range", 200},
+                                         {"empty-context", "malformed", 200},
+                                         {"nan", nullptr, 300}});
+}
+
+TEST(BadInput, BrokenCertaintiesAmongValidOnesAreDroppedByReasonTheRestStored) {
+  BrokenStreamSamplesAreDroppedByReason(123, "certainties", "certainties", "certainties",
+                                        {{"malformed", "malformed", 200},
+                                         {"empty-context", "malformed", 200},
+                                         {"nan", "not_finite", 200},
+                                         {"valid", nullptr, 300}});
 }
 
 TEST(BadInput, ConfigErrorsExitTwoWithOneLineNamingTheField) {

@@ -1,7 +1,8 @@
 // rmx-inject: a test utility that joins the domain as a fake robot and publishes one property model,
-// valid or deliberately broken (or several, or memberships), so tests can show what a daemon does
+// valid or deliberately broken (or several, or memberships and certainty scores), so tests can show what a daemon does
 // with bad input. Never needed in production. Exit codes: 0 published (and acknowledged), 1 failure, 2 usage error.
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -80,10 +81,12 @@ rmx::Status SignAs(core::WireModel& wire, const std::string& team_dir, const std
   return rmx::Status::Ok();
 }
 
-// --memberships: announces `owner` (unless not `announce`), waits `lead_ms`, publishes `n` memberships (every `every`-th as
-// `mode`) and waits for their acknowledgement.
-static int PublishMemberships(net::Bus& bus, const std::string& owner, int n, const std::string& mode, int every,
-                              bool announce, int lead_ms, int timeout_ms) {
+// --memberships / --certainties: announces `owner` (unless not `announce`), waits `lead_ms`,
+// publishes `n` samples (every `every`-th as `mode`) and waits for their acknowledgement.
+static int PublishStreamSamples(net::Bus& bus, const std::string& owner, bool certainties, int n,
+                                const std::string& mode, int every, bool announce, int lead_ms, int timeout_ms) {
+  if (certainties && mode == "out-of-range")
+    return std::fprintf(stderr, "rmx-inject: a certainty has no range (--sample-mode out-of-range)\n"), 2;
   if (announce) {
     if (rmx::Status s = bus.Announce({owner, "rmx-inject", net::kProtocolVersion, 1, core::ToCbor(core::Json::object())});
         !s.ok())
@@ -95,18 +98,26 @@ static int PublishMemberships(net::Bus& bus, const std::string& owner, int n, co
   int broken = 0;
   for (int i = 0; i < n; i++) {
     const std::string this_mode = i % every == every - 1 ? mode : "valid";
-    net::MembershipMsg m{owner, "ctx-" + std::to_string(i), uint64_t(i + 1), {0.75, 0.25}, two};
-    if (this_mode == "malformed") m.body = one;  // one name for two values
-    if (this_mode == "out-of-range") m.values[1] = 1.5;
-    if (this_mode == "nan") m.values[1] = std::nan("");  // missing: valid
-    if (this_mode == "empty-context") m.context_id.clear();
+    const std::string context = this_mode == "empty-context" ? "" : "ctx-" + std::to_string(i);
     if (this_mode != "valid") broken++;
-    if (rmx::Status s = bus.PublishMembership(m); !s.ok())
-      return std::fprintf(stderr, "rmx-inject: %s\n", s.ToString().c_str()), 1;
+    rmx::Status s;
+    if (certainties) {
+      net::CertaintyMsg c{owner, this_mode == "malformed" ? "" : "cost", context, 0.5, -0.25, {}};
+      if (this_mode == "nan") c.prediction = std::nan("");  // not finite: dropped
+      s = bus.PublishCertainty(c);
+    } else {
+      net::MembershipMsg m{owner, context, uint64_t(i + 1), {0.75, 0.25}, two};
+      if (this_mode == "malformed") m.body = one;  // one name for two values
+      if (this_mode == "out-of-range") m.values[1] = 1.5;
+      if (this_mode == "nan") m.values[1] = std::nan("");  // missing: valid
+      s = bus.PublishMembership(m);
+    }
+    if (!s.ok()) return std::fprintf(stderr, "rmx-inject: %s\n", s.ToString().c_str()), 1;
   }
-  if (rmx::Status s = bus.FlushMemberships(timeout_ms); !s.ok())
+  if (rmx::Status s = bus.FlushStreams(timeout_ms); !s.ok())
     return std::fprintf(stderr, "rmx-inject: %s\n", s.ToString().c_str()), 1;
-  std::printf("published %d memberships (%d valid, %d %s)\n", n, n - broken, broken, mode.c_str());
+  std::printf("published %d %s (%d valid, %d %s)\n", n, certainties ? "certainties" : "memberships", n - broken, broken,
+              mode.c_str());
   return 0;
 }
 
@@ -148,19 +159,25 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"valid", "flip-payload", "flip-meta", "unknown-kind", "newer-schema", "bad-payload", "tamper-signed"}));
   app.add_option("--broken-every", broken_every, "with --count: apply --mode only to every K-th model, the rest valid")
       ->check(CLI::Range(1, 100000));
-  int memberships = 0, announce_lead_ms = 1000;
-  std::string membership_mode = "valid";
+  int memberships = 0, certainties = 0, announce_lead_ms = 1000;
+  std::string sample_mode = "valid";
   app.add_option("--memberships", memberships,
                  "publish this many memberships (contexts ctx-0 .. ctx-(N-1), properties color:red and color:green) "
                  "instead of models, after announcing OWNER as a peer")
       ->check(CLI::Range(1, 1000000));
-  app.add_option("--membership-mode", membership_mode,
-                 "with --memberships: what every K-th one (--broken-every) is, the rest valid")
+  app.add_option("--certainties", certainties,
+                 "the same with certainty scores (learner cost, prediction 0.5, certainty -0.25)")
+      ->check(CLI::Range(1, 1000000))
+      ->excludes("--memberships");
+  app.add_option("--sample-mode", sample_mode,
+                 "with --memberships or --certainties: what every K-th one (--broken-every) is, the rest valid "
+                 "(malformed: names and values differ / no learner; nan: a missing membership, which is valid, or a "
+                 "non-finite prediction)")
       ->check(CLI::IsMember({"valid", "malformed", "out-of-range", "nan", "empty-context"}));
   app.add_option("--announce-lead-ms", announce_lead_ms,
-                 "with --memberships: wait this long after announcing, so the robot takes OWNER as a peer first");
+                 "with --memberships or --certainties: wait this long after announcing, so the robot takes OWNER as a peer first");
   bool no_announce = false;
-  app.add_flag("--no-announce", no_announce, "with --memberships: do not announce OWNER (an unknown peer's memberships)");
+  app.add_flag("--no-announce", no_announce, "with --memberships or --certainties: do not announce OWNER (an unknown peer's)");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -205,9 +222,9 @@ int main(int argc, char** argv) {
     if (rmx::Status s = (*bus)->WaitForModelReaders(readers, timeout_ms); !s.ok())
       return std::fprintf(stderr, "rmx-inject: %s\n", s.ToString().c_str()), 1;
   }
-  if (memberships > 0)
-    return PublishMemberships(**bus, owner, memberships, membership_mode, broken_every, !no_announce, announce_lead_ms,
-                              timeout_ms);
+  if (memberships > 0 || certainties > 0)
+    return PublishStreamSamples(**bus, owner, certainties > 0, std::max(memberships, certainties), sample_mode,
+                                broken_every, !no_announce, announce_lead_ms, timeout_ms);
   const long long start_us = wall_us();
   size_t bytes = 0;
   if (chunked) {

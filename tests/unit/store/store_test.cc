@@ -1000,6 +1000,38 @@ TEST_F(StoreTest, ContextsPutInOneBatchEndAsIfPutOneByOne) {
   EXPECT_EQ(batch->Contexts("robot-b")[1].context_id, "c3");
 }
 
+TEST_F(StoreTest, CertaintiesPutInOneBatchEndAsIfPutOneByOne) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const std::vector<CertaintyRecord> records = {
+      {"robot-b", "cost", "x1", 1, 0.5, -0.1},   {"robot-c", "cost", "x1", 1, 0.25, -0.2},
+      {"robot-b", "cost", "x2", 2, 0.75, -0.3},  {"robot-b", "cost", "bad", 3, nan, -0.3},
+      {"robot-b", "cost", "x1", 4, 1.0, -0.4},   // replaces, now newest
+      {"robot-b", "cost", "x3", 5, 1.25, -0.5},  // drops x2
+      {"robot-c", "cost", "x2", 2, 0.125, -0.6},
+  };
+  auto one = OpenOrDie(Path());
+  auto batch = OpenOrDie(Path("batch.db"));
+  std::vector<Code> alone;
+  for (const auto& r : records) alone.push_back(one->PutCertainty(r, 2).code());
+  std::vector<Status> results;
+  ASSERT_TRUE(batch->PutCertainties(records, 2, &results).ok());
+  ASSERT_EQ(results.size(), records.size());
+  for (size_t i = 0; i < records.size(); i++) EXPECT_EQ(results[i].code(), alone[i]) << records[i].context_id;
+  EXPECT_EQ(results[3].code(), Code::kInvalidArgument);
+  for (const std::string robot : {"robot-b", "robot-c"}) {
+    auto a = one->Certainties(robot), b = batch->Certainties(robot);
+    ASSERT_EQ(a.size(), 2u) << robot;
+    ASSERT_EQ(b.size(), 2u) << robot;
+    for (size_t i = 0; i < a.size(); i++) {
+      EXPECT_EQ(a[i].context_id, b[i].context_id) << robot;
+      EXPECT_EQ(a[i].prediction, b[i].prediction) << robot;
+      EXPECT_EQ(a[i].certainty, b[i].certainty) << robot;
+    }
+  }
+  EXPECT_EQ(batch->Certainties("robot-b")[0].context_id, "x1");
+  EXPECT_EQ(batch->Certainties("robot-b")[1].context_id, "x3");
+}
+
 TEST_F(StoreTest, DamagedStoreFailsItsIntegrityCheck) {
   {
     auto store = OpenOrDie(Path());
