@@ -71,12 +71,14 @@ Daemon::Daemon(core::Config config, std::unique_ptr<store::Store> store, std::un
   host_.set_keep_versions(config_.keep_versions);
   learn_ = std::make_unique<Executor>("learn");
   control_ = std::make_unique<Executor>("control", Executor::Mode::kHeld);  // released by Start()
-  // Models that arrive whole are batched (one store transaction for what queued up); a reassembled
-  // chunked one goes alone, so that Transfer::Verify sees its outcome.
+  // Checked memberships and certainties are stored a transaction per what was checked until the
+  // commit runs.
   memberships_checked_ = std::make_unique<CommitQueue<store::ContextRecord>>(
       control_.get(), kCommitBatch, [this](std::vector<store::ContextRecord>&& r) { CommitMemberships(std::move(r)); });
   certainties_checked_ = std::make_unique<CommitQueue<store::CertaintyRecord>>(
       control_.get(), kCommitBatch, [this](std::vector<store::CertaintyRecord>&& r) { CommitCertainties(std::move(r)); });
+  // Models that arrive whole are batched (one store transaction for what queued up); a reassembled
+  // chunked one goes alone, so that Transfer::Verify sees its outcome.
   models_in_ = std::make_unique<ModelBatcher>(
       control_.get(), [this](std::vector<core::WireModel>&& batch) { IntakeModels(batch); }, kIntakeBatchModels,
       kIntakeBatchBytes);
