@@ -314,20 +314,27 @@ void Daemon::CheckMembership(net::MembershipMsg& m) {
   memberships_checked_->Add({m.robot_id, m.context_id, int64_t(m.stamp_ms), std::move(names).value(), std::move(m.values)});
 }
 
+size_t Daemon::CountCommitted(const std::string& what, const std::vector<Status>& results,
+                              const std::function<std::string(size_t)>& id) {
+  size_t stored = 0;
+  for (size_t i = 0; i < results.size(); i++) {
+    if (results[i].ok()) {
+      stored++;
+      continue;
+    }
+    spdlog::warn("store {} {}: {}", what, id(i), results[i].ToString());
+    stats_.Inc(what + "_dropped");
+    stats_.Inc(what + "_dropped/store");
+  }
+  if (stored) stats_.Inc(what + "_received", stored);
+  return stored;
+}
+
 void Daemon::CommitMemberships(std::vector<store::ContextRecord>&& records) {
   std::vector<Status> results;
   (void)store_->PutContexts(records, config_.context_keep, &results);  // a failed transaction sets every result
-  const int64_t stored_us = MonotonicUs();
-  for (size_t i = 0; i < records.size(); i++) {
-    if (!results[i].ok()) {
-      spdlog::warn("store membership {}/{}: {}", records[i].robot, records[i].context_id, results[i].ToString());
-      stats_.Inc("memberships_dropped");
-      stats_.Inc("memberships_dropped/store");
-      continue;
-    }
-    last_membership_stored_us_ = stored_us;
-    stats_.Inc("memberships_received");
-  }
+  if (CountCommitted("memberships", results, [&](size_t i) { return records[i].robot + "/" + records[i].context_id; }))
+    last_membership_stored_us_ = MonotonicUs();
 }
 
 void Daemon::OnCertainty(net::CertaintyMsg&& m) {
@@ -351,16 +358,8 @@ void Daemon::CheckCertainty(const net::CertaintyMsg& m) {
 void Daemon::CommitCertainties(std::vector<store::CertaintyRecord>&& records) {
   std::vector<Status> results;
   (void)store_->PutCertainties(records, config_.context_keep, &results);  // a failed transaction sets every result
-  for (size_t i = 0; i < records.size(); i++) {
-    if (!results[i].ok()) {
-      spdlog::warn("store certainty {}/{}/{}: {}", records[i].robot, records[i].learner, records[i].context_id,
-                   results[i].ToString());
-      stats_.Inc("certainties_dropped");
-      stats_.Inc("certainties_dropped/store");
-      continue;
-    }
-    stats_.Inc("certainties_received");
-  }
+  CountCommitted("certainties", results,
+                 [&](size_t i) { return records[i].robot + "/" + records[i].learner + "/" + records[i].context_id; });
 }
 
 void Daemon::OnLabel(net::LabelMsg&& m) {

@@ -5,6 +5,7 @@
 
 #include <atomic>
 #include <chrono>
+#include <functional>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -63,6 +64,10 @@ class Daemon : public net::BusHandler {
   void CommitMemberships(std::vector<store::ContextRecord>&& records);
   void CheckCertainty(const net::CertaintyMsg& m);  // the same for certainties
   void CommitCertainties(std::vector<store::CertaintyRecord>&& records);
+  // Counts each stored record as `what`_received and each failed one as `what`_dropped/store, logged
+  // with its id; returns how many were stored.
+  size_t CountCommitted(const std::string& what, const std::vector<Status>& results,
+                        const std::function<std::string(size_t)>& id);
   void DropModel(const core::WireModel& wire, const std::string& reason, const std::string& detail);
   void MergeReceived(const core::Model& peer);  // learn executor
   // Learn executor helpers.

@@ -1,6 +1,7 @@
 // rmx-inject: a test utility that joins the domain as a fake robot and publishes one property model,
-// valid or deliberately broken (or several, or memberships and certainty scores), so tests can show what a daemon does
-// with bad input. Never needed in production. Exit codes: 0 published (and acknowledged), 1 failure, 2 usage error.
+// valid or deliberately broken (or several, or memberships and certainty scores), so tests can show
+// what a daemon does with bad input. Never needed in production. Exit codes: 0 published (and
+// acknowledged), 1 failure, 2 usage error.
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <chrono>
@@ -183,8 +184,9 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     return app.exit(e) == 0 ? 0 : 2;
   }
+  const bool streams = memberships > 0 || certainties > 0;  // no model is built then
   std::vector<core::WireModel> wires;
-  for (int i = 0; i < count; i++) {
+  for (int i = 0; !streams && i < count; i++) {
     const std::string name = count > 1 ? learner + "-" + std::to_string(i) : learner;
     const std::string this_mode = i % broken_every == broken_every - 1 ? mode : "valid";
     auto model = payload_bytes > 0
@@ -222,7 +224,7 @@ int main(int argc, char** argv) {
     if (rmx::Status s = (*bus)->WaitForModelReaders(readers, timeout_ms); !s.ok())
       return std::fprintf(stderr, "rmx-inject: %s\n", s.ToString().c_str()), 1;
   }
-  if (memberships > 0 || certainties > 0)
+  if (streams)
     return PublishStreamSamples(**bus, owner, certainties > 0, std::max(memberships, certainties), sample_mode,
                                 broken_every, !no_announce, announce_lead_ms, timeout_ms);
   const long long start_us = wall_us();
