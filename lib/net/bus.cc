@@ -4,6 +4,7 @@
 #include <thread>
 
 #include "net/endpoint.h"
+#include "net/matched.h"
 #include "net/participant.h"
 
 namespace rmx::net {
@@ -65,7 +66,7 @@ Status Bus::Impl::Create(const BusOptions& o) {
   RMX_ASSIGN_OR_RETURN(reply_w, Writer<ReplyMsg>::Create(pp, CommandQos(o.robot_id)));
   // Reader liveliness must accept the writer's lease: a reader asks for "infinite" by default.
   RMX_ASSIGN_OR_RETURN(announce_r, Reader<AnnounceMsg>::Create(pp, local(AnnounceQos(600000))));
-  RMX_ASSIGN_OR_RETURN(model_r, Reader<core::WireModel>::Create(pp, local(ModelQos())));
+  RMX_ASSIGN_OR_RETURN(model_r, Reader<core::WireModel>::Create(pp, local(Tagged(ModelQos(), o.robot_id))));
   RMX_ASSIGN_OR_RETURN(membership_r, Reader<MembershipMsg>::Create(pp, local(StreamQos())));
   RMX_ASSIGN_OR_RETURN(certainty_r, Reader<CertaintyMsg>::Create(pp, local(StreamQos())));
   RMX_ASSIGN_OR_RETURN(label_r, Reader<LabelMsg>::Create(pp, local(StreamQos())));
@@ -216,7 +217,7 @@ Status Bus::FlushStreams(int timeout_ms) {
   return DdsStatus(dds_wait_for_acks(impl_->certainty_w.get(), DDS_MSECS(timeout_ms)), "wait for certainty acks");
 }
 
-Status Bus::WaitForModelReaders(int count, int timeout_ms) {
+Status Bus::WaitForModelReaders(int count, int timeout_ms, const std::string& robot) {
   const dds_entity_t w = impl_->model_w.get();
   RMX_RETURN_IF_ERROR(DdsStatus(dds_set_status_mask(w, DDS_PUBLICATION_MATCHED_STATUS), "status mask"));
   RMX_ASSIGN_OR_RETURN(dds_entity_t ws, Checked(dds_create_waitset(impl_->participant.get()), "create waitset"));
@@ -224,12 +225,14 @@ Status Bus::WaitForModelReaders(int count, int timeout_ms) {
   RMX_RETURN_IF_ERROR(DdsStatus(dds_waitset_attach(ws, w, w), "attach"));
   const dds_time_t deadline = dds_time() + DDS_MSECS(timeout_ms);
   for (;;) {
-    dds_publication_matched_status_t st;
-    RMX_RETURN_IF_ERROR(DdsStatus(dds_get_publication_matched_status(w, &st), "publication matched status"));
-    if (int(st.current_count) >= count) return Status::Ok();
+    const std::vector<std::string> matched = MatchedRobots(w, true);
+    const bool has_robot = robot.empty() || HasRobot(matched, robot);
+    if (int(matched.size()) >= count && has_robot) return Status::Ok();
     const dds_time_t now = dds_time();
-    if (now >= deadline) return Status::Timeout(std::to_string(st.current_count) + " of " + std::to_string(count) +
-                                             " model readers matched within " + std::to_string(timeout_ms) + " ms");
+    if (now >= deadline)
+      return Status::Timeout(std::to_string(matched.size()) + " of " + std::to_string(count) + " model readers matched" +
+                             (has_robot ? "" : ", none of them " + robot + "'s,") + " within " +
+                             std::to_string(timeout_ms) + " ms");
     dds_waitset_wait_until(ws, nullptr, 0, deadline);
   }
 }

@@ -6,6 +6,7 @@
 #include <random>
 
 #include "net/endpoint.h"
+#include "net/matched.h"
 #include "net/participant.h"
 
 namespace rmx::net {
@@ -13,39 +14,10 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-// Robot ids of the endpoints matched with `entity` (their user data), or "*" for an untagged one.
-std::vector<std::string> MatchedRobots(dds_entity_t entity, bool entity_is_writer) {
-  dds_instance_handle_t handles[128];
-  const dds_return_t n = entity_is_writer ? dds_get_matched_subscriptions(entity, handles, 128)
-                                          : dds_get_matched_publications(entity, handles, 128);
-  std::vector<std::string> out;
-  for (int i = 0; i < std::min<int>(n, 128); i++) {
-    dds_builtintopic_endpoint_t* ep = entity_is_writer ? dds_get_matched_subscription_data(entity, handles[i])
-                                                       : dds_get_matched_publication_data(entity, handles[i]);
-    if (!ep) continue;
-    void* data = nullptr;
-    size_t size = 0;
-    if (ep->qos && dds_qget_userdata(ep->qos, &data, &size) && data) {
-      out.emplace_back(static_cast<const char*>(data), size);
-      dds_free(data);
-    } else {
-      out.emplace_back("*");
-    }
-    dds_builtintopic_free_endpoint(ep);
-  }
-  return out;
-}
-
 std::string FormatSeconds(std::chrono::milliseconds ms) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "%.1f", double(ms.count()) / 1000.0);
   return buf;
-}
-
-bool Has(const std::vector<std::string>& v, const std::string& target) {
-  for (const auto& s : v)
-    if (target.empty() ? s != "*" : s == target) return true;
-  return false;
 }
 
 }  // namespace
@@ -96,8 +68,8 @@ Result<ReplyMsg> Client::Call(const std::string& target, const std::string& verb
     if (now >= deadline) break;
     // Send (again) once both of the target's endpoints are matched: a volatile sample written before
     // matching is lost.
-    const bool matched = Has(MatchedRobots(c.command_w.get(), true), target) &&
-                         Has(MatchedRobots(c.reply_r.get(), false), target);
+    const bool matched = HasRobot(MatchedRobots(c.command_w.get(), true), target) &&
+                         HasRobot(MatchedRobots(c.reply_r.get(), false), target);
     if (matched && now >= next_send) {
       RMX_RETURN_IF_ERROR(c.command_w.Write(cmd));
       sent = true;

@@ -56,7 +56,11 @@ Qos MappingQos() {
 Qos CommandQos(const std::string& user_data) {
   Qos q = Reliable(DDS_SECS(5));
   dds_qset_history(q.get(), DDS_HISTORY_KEEP_ALL, 0);
-  if (!user_data.empty()) dds_qset_userdata(q.get(), user_data.data(), user_data.size());
+  return user_data.empty() ? std::move(q) : Tagged(std::move(q), user_data);
+}
+
+Qos Tagged(Qos q, const std::string& robot_id) {
+  dds_qset_userdata(q.get(), robot_id.data(), robot_id.size());
   return q;
 }
 

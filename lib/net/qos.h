@@ -26,5 +26,8 @@ Qos ChunkQos();
 Qos MappingQos();
 // rmxctl request/reply: reliable, volatile, keep-all. `user_data` tags the endpoint with a robot id.
 Qos CommandQos(const std::string& user_data = "");
+// `q` with the endpoint tagged by `robot_id` (its user data), so that a peer can tell whose endpoint
+// it matched (matched.h). Matching ignores user data.
+Qos Tagged(Qos q, const std::string& robot_id);
 
 }  // namespace rmx::net

@@ -177,8 +177,10 @@ void RunWithLoss(int loss_tenths, int domain) {
                               std::to_string(domain), "--owner", "big", "--pad-bytes", std::to_string(2 << 20),
                               "--wait-for", "robot-b", "--timeout-ms", ScaledMs(120000)}, 150);
   ASSERT_EQ(inj.rc, 0) << inj.err;
+  // rmx-inject waited for robot-b's model reader (not only its announce) and for its acknowledgement.
   Json big;
-  ASSERT_GE(WaitUntil([&] { Json h = Held(b, domain, "big"); if (h.size() == 1) big = h[0]; return !big.is_null(); }, 60), 0);
+  ASSERT_GE(WaitUntil([&] { Json h = Held(b, domain, "big"); if (h.size() == 1) big = h[0]; return !big.is_null(); }, 60), 0)
+      << inj.out << pb->Log();
   const double big_s = Since(t1);
   EXPECT_GT(big["bytes"].get<uint64_t>(), uint64_t(2 << 20));
   EXPECT_NE(inj.out.find(std::to_string(big["bytes"].get<uint64_t>()) + " bytes"), std::string::npos) << inj.out;

@@ -271,6 +271,25 @@ TEST_F(BusTest, DestroyWithoutLeaveIsNotClean) {
   EXPECT_FALSE(first.clean);
 }
 
+// A short-lived publisher (rmx-inject --wait-for) waits for the named robot's model reader, not for
+// any reader: another daemon's reader matching first must not let it publish and leave too early.
+TEST_F(BusTest, WaitForModelReadersWaitsForTheNamedRobotsReader) {
+  RecordingHandler ha, hb;
+  std::unique_ptr<Bus> a = OpenBus(a_id_, &ha);
+  ASSERT_NE(a, nullptr);
+  Status before = a->WaitForModelReaders(1, 300, b_id_);
+  EXPECT_EQ(before.code(), Code::kTimeout) << before.ToString();
+  EXPECT_NE(before.message().find("none of them " + b_id_ + "'s"), std::string::npos) << before.message();
+
+  std::unique_ptr<Bus> b = OpenBus(b_id_, &hb);
+  ASSERT_NE(b, nullptr);
+  Status s = a->WaitForModelReaders(1, int(kDiscovery.count()), b_id_);
+  EXPECT_TRUE(s.ok()) << s.ToString();
+  // b's reader counts, but it is not robot t-nobody's.
+  Status other = a->WaitForModelReaders(1, 300, "t-nobody-" + std::to_string(getpid()));
+  EXPECT_EQ(other.code(), Code::kTimeout) << other.ToString();
+}
+
 TEST_F(BusTest, ClientCallGetsTheTargetsReply) {
   RecordingHandler hb;
   std::unique_ptr<Bus> b = OpenBus(b_id_, &hb);
