@@ -46,10 +46,11 @@ struct Bus::Impl {
 Status Bus::Impl::Create(const BusOptions& o) {
   RMX_ASSIGN_OR_RETURN(participant, Participant::Open({o.domain, o.dds_config, "rmxd " + o.robot_id, o.extra_xml}));
   const dds_entity_t pp = participant.get();
-  // Ignore our own samples: a daemon never receives what it published.
-  auto local = [](Qos q) {
+  // Ignore our own samples (a daemon never receives what it published), and tag every reader with
+  // our robot id, so that a publisher can wait for this robot's reader (WaitForReaders).
+  auto local = [&](Qos q) {
     dds_qset_ignorelocal(q.get(), DDS_IGNORELOCAL_PARTICIPANT);
-    return q;
+    return Tagged(std::move(q), o.robot_id);
   };
   RMX_ASSIGN_OR_RETURN(announce_w, Writer<AnnounceMsg>::Create(pp, AnnounceQos(o.liveliness_lease_ms)));
   if (auto w = Writer<core::WireModel>::Create(pp, ModelQos()); w.ok()) {
@@ -66,7 +67,7 @@ Status Bus::Impl::Create(const BusOptions& o) {
   RMX_ASSIGN_OR_RETURN(reply_w, Writer<ReplyMsg>::Create(pp, CommandQos(o.robot_id)));
   // Reader liveliness must accept the writer's lease: a reader asks for "infinite" by default.
   RMX_ASSIGN_OR_RETURN(announce_r, Reader<AnnounceMsg>::Create(pp, local(AnnounceQos(600000))));
-  RMX_ASSIGN_OR_RETURN(model_r, Reader<core::WireModel>::Create(pp, local(Tagged(ModelQos(), o.robot_id))));
+  RMX_ASSIGN_OR_RETURN(model_r, Reader<core::WireModel>::Create(pp, local(ModelQos())));
   RMX_ASSIGN_OR_RETURN(membership_r, Reader<MembershipMsg>::Create(pp, local(StreamQos())));
   RMX_ASSIGN_OR_RETURN(certainty_r, Reader<CertaintyMsg>::Create(pp, local(StreamQos())));
   RMX_ASSIGN_OR_RETURN(label_r, Reader<LabelMsg>::Create(pp, local(StreamQos())));
@@ -217,8 +218,18 @@ Status Bus::FlushStreams(int timeout_ms) {
   return DdsStatus(dds_wait_for_acks(impl_->certainty_w.get(), DDS_MSECS(timeout_ms)), "wait for certainty acks");
 }
 
-Status Bus::WaitForModelReaders(int count, int timeout_ms, const std::string& robot) {
-  const dds_entity_t w = impl_->model_w.get();
+Status Bus::WaitForReaders(Outbound what, int count, int timeout_ms, const std::string& robot) {
+  const auto [w, name] = [&]() -> std::pair<dds_entity_t, const char*> {
+    switch (what) {
+      case Outbound::kModels: return {impl_->model_w.get(), "model"};
+      case Outbound::kManifests: return {impl_->manifest_w.get(), "manifest"};
+      case Outbound::kMemberships: return {impl_->membership_w.get(), "membership"};
+      case Outbound::kCertainties: return {impl_->certainty_w.get(), "certainty"};
+      case Outbound::kRevocations: return {impl_->revocation_w.get(), "revocation"};
+    }
+    return {0, "?"};
+  }();
+  if (!w) return Status::FailedPrecondition(std::string("no ") + name + " writer: " + impl_->model_writer_error);
   RMX_RETURN_IF_ERROR(DdsStatus(dds_set_status_mask(w, DDS_PUBLICATION_MATCHED_STATUS), "status mask"));
   RMX_ASSIGN_OR_RETURN(dds_entity_t ws, Checked(dds_create_waitset(impl_->participant.get()), "create waitset"));
   Entity waitset(ws);
@@ -230,8 +241,8 @@ Status Bus::WaitForModelReaders(int count, int timeout_ms, const std::string& ro
     if (int(matched.size()) >= count && has_robot) return Status::Ok();
     const dds_time_t now = dds_time();
     if (now >= deadline)
-      return Status::Timeout(std::to_string(matched.size()) + " of " + std::to_string(count) + " model readers matched" +
-                             (has_robot ? "" : ", none of them " + robot + "'s,") + " within " +
+      return Status::Timeout(std::to_string(matched.size()) + " of " + std::to_string(count) + " " + name +
+                             " readers matched" + (has_robot ? "" : ", none of them " + robot + "'s,") + " within " +
                              std::to_string(timeout_ms) + " ms");
     dds_waitset_wait_until(ws, nullptr, 0, deadline);
   }

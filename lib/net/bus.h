@@ -82,12 +82,14 @@ class Bus {
   Status FlushModels(int timeout_ms);
   // The same for our membership and certainty samples.
   Status FlushStreams(int timeout_ms);
-  // Waits until our model writer is matched with at least `count` readers and, when `robot` is not
-  // empty, with that robot's daemon's reader (kTimeout otherwise). A short-lived publisher must wait
-  // for this: what it writes before matching reaches only late joiners, and it may be gone by then.
-  // Seeing a robot's announce is not enough: its model reader may match later, over a lossy link
-  // seconds later.
-  Status WaitForModelReaders(int count, int timeout_ms, const std::string& robot = "");
+  // What a publisher may wait to be read by (WaitForReaders).
+  enum class Outbound { kModels, kManifests, kMemberships, kCertainties, kRevocations };
+  // Waits until our writer of `what` is matched with at least `count` readers and, when `robot` is not
+  // empty, with that robot's daemon's reader (every reader a Bus makes carries its robot id); kTimeout
+  // otherwise. A short-lived publisher must wait for this: what it writes before matching reaches
+  // only late joiners (or, on a volatile stream, no one), and it may be gone by then. Seeing a robot's
+  // announce is not enough: its other readers may match later, over a lossy link seconds later.
+  Status WaitForReaders(Outbound what, int count, int timeout_ms, const std::string& robot = "");
 
  private:
   struct Impl;

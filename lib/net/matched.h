@@ -1,6 +1,6 @@
-// Which robots' endpoints are matched with one of ours. A daemon tags its command, reply and model
-// readers with its robot id (the endpoint's user data, qos.h's Tagged); untagged endpoints (rmxctl,
-// test tools) show as "*". Only lib/net includes this.
+// Which robots' endpoints are matched with one of ours. A Bus tags every reader it makes, and its reply
+// writer, with its robot id (the endpoint's user data, qos.h's Tagged); untagged endpoints (rmxctl's)
+// show as "*". Only lib/net includes this.
 #pragma once
 
 #include <dds/dds.h>

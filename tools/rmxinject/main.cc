@@ -139,8 +139,8 @@ int main(int argc, char** argv) {
   app.add_option("--owner", owner, "robot id to publish as");
   app.add_option("--learner", learner, "learner name");
   app.add_option("--model-version", version, "model version");
-  app.add_option("--wait-for", wait_for, "publish once this robot has announced itself and its daemon's model reader is matched");
-  app.add_option("--readers", readers, "with --wait-for: also wait until this many model readers (daemons) are matched")
+  app.add_option("--wait-for", wait_for, "publish once this robot has announced itself and its daemon's reader of what is published is matched");
+  app.add_option("--readers", readers, "with --wait-for: also wait until this many readers (daemons) of what is published are matched")
       ->check(CLI::Range(1, 1000));
   app.add_option("--timeout-ms", timeout_ms, "how long to wait for the robot and the acknowledgement");
   app.add_option("--pad-bytes", pad_bytes, "make the model this much larger (a provenance note), e.g. 16777216");
@@ -220,8 +220,12 @@ int main(int argc, char** argv) {
   if (!bus.ok()) return std::fprintf(stderr, "rmx-inject: %s\n", bus.status().ToString().c_str()), 1;
   if (!wait_for.empty() && !waiter.WaitSeen(timeout_ms))
     return std::fprintf(stderr, "rmx-inject: robot %s not seen within %d ms\n", wait_for.c_str(), timeout_ms), 1;
-  if (!wait_for.empty()) {
-    if (rmx::Status s = (*bus)->WaitForModelReaders(readers, timeout_ms, wait_for); !s.ok())
+  if (!wait_for.empty()) {  // the readers of what this run publishes, robot WAIT_FOR's among them
+    using Out = net::Bus::Outbound;
+    const Out what = streams ? (certainties > 0 ? Out::kCertainties : Out::kMemberships)
+                     : chunked ? Out::kManifests
+                               : Out::kModels;
+    if (rmx::Status s = (*bus)->WaitForReaders(what, readers, timeout_ms, wait_for); !s.ok())
       return std::fprintf(stderr, "rmx-inject: %s\n", s.ToString().c_str()), 1;
   }
   if (streams)

@@ -25,7 +25,7 @@ int main(int argc, char** argv) {
   app.add_option("--serial", serial, "list serial; a daemon adopts only a higher one (default: now in ms)");
   app.add_option("--domain", domain, "DDS domain id")->check(CLI::Range(0, 230));
   app.add_option("--dds-config", dds_config, "Cyclone DDS XML (default: built-in loopback)");
-  app.add_option("--wait-for", wait_for, "publish once this robot has announced itself");
+  app.add_option("--wait-for", wait_for, "publish once this robot has announced itself and its daemon's revocation reader is matched");
   app.add_option("--timeout-ms", timeout_ms, "how long to wait for the robot and the acknowledgements");
   app.add_option("--linger-ms", linger_ms, "stay this long after publishing, for readers that match late");
   try {
@@ -47,6 +47,10 @@ int main(int argc, char** argv) {
   if (!bus.ok()) return std::fprintf(stderr, "rmx-revoke: %s\n", bus.status().ToString().c_str()), 1;
   if (!wait_for.empty() && !waiter.WaitSeen(timeout_ms))
     return std::fprintf(stderr, "rmx-revoke: robot %s not seen within %d ms\n", wait_for.c_str(), timeout_ms), 1;
+  if (!wait_for.empty()) {
+    if (Status s = (*bus)->WaitForReaders(net::Bus::Outbound::kRevocations, 1, timeout_ms, wait_for); !s.ok())
+      return std::fprintf(stderr, "rmx-revoke: %s\n", s.ToString().c_str()), 1;
+  }
   net::RevocationMsg m{(*ca)->subject(), list.serial, core::EncodeRevocationList(list), *sig};
   if (Status s = (*bus)->PublishRevocation(m); !s.ok())
     return std::fprintf(stderr, "rmx-revoke: %s\n", s.ToString().c_str()), 1;

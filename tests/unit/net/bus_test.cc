@@ -273,21 +273,30 @@ TEST_F(BusTest, DestroyWithoutLeaveIsNotClean) {
 
 // A short-lived publisher (rmx-inject --wait-for) waits for the named robot's model reader, not for
 // any reader: another daemon's reader matching first must not let it publish and leave too early.
-TEST_F(BusTest, WaitForModelReadersWaitsForTheNamedRobotsReader) {
+TEST_F(BusTest, WaitForReadersWaitsForTheNamedRobotsReader) {
   RecordingHandler ha, hb;
   std::unique_ptr<Bus> a = OpenBus(a_id_, &ha);
   ASSERT_NE(a, nullptr);
-  Status before = a->WaitForModelReaders(1, 300, b_id_);
+  // a's own readers (tagged a_id_) never match its writers.
+  Status own = a->WaitForReaders(Bus::Outbound::kModels, 1, 300, a_id_);
+  EXPECT_EQ(own.code(), Code::kTimeout) << own.ToString();
+  Status before = a->WaitForReaders(Bus::Outbound::kModels, 1, 300, b_id_);
   EXPECT_EQ(before.code(), Code::kTimeout) << before.ToString();
-  EXPECT_NE(before.message().find("none of them " + b_id_ + "'s"), std::string::npos) << before.message();
+  EXPECT_NE(before.message().find("model readers matched, none of them " + b_id_ + "'s"), std::string::npos)
+      << before.message();
 
   std::unique_ptr<Bus> b = OpenBus(b_id_, &hb);
   ASSERT_NE(b, nullptr);
-  Status s = a->WaitForModelReaders(1, int(kDiscovery.count()), b_id_);
-  EXPECT_TRUE(s.ok()) << s.ToString();
+  for (Bus::Outbound what : {Bus::Outbound::kModels, Bus::Outbound::kManifests, Bus::Outbound::kMemberships,
+                             Bus::Outbound::kCertainties, Bus::Outbound::kRevocations}) {
+    Status s = a->WaitForReaders(what, 1, int(kDiscovery.count()), b_id_);
+    EXPECT_TRUE(s.ok()) << int(what) << ": " << s.ToString();
+  }
   // b's reader counts, but it is not robot t-nobody's.
-  Status other = a->WaitForModelReaders(1, 300, "t-nobody-" + std::to_string(getpid()));
+  Status other = a->WaitForReaders(Bus::Outbound::kMemberships, 1, 300, "t-nobody-" + std::to_string(getpid()));
   EXPECT_EQ(other.code(), Code::kTimeout) << other.ToString();
+  EXPECT_NE(other.message().find("membership readers matched, none of them t-nobody-"), std::string::npos)
+      << other.message();
 }
 
 TEST_F(BusTest, ClientCallGetsTheTargetsReply) {
