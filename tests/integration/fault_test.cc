@@ -182,8 +182,10 @@ TEST(Fault, DaemonKilledWhileWritingItsStoreReopensWithEveryCommittedRecord) {
     std::atomic<bool> stop{false};
     std::thread writer([&] {
       for (int i = 0; !stop; i++) {
-        CmdResult r = Ctl(kDomain, "robot-s", i % 2 == 0 ? std::vector<std::string>{"ingest", "color", csv}
-                                                           : std::vector<std::string>{"train", "color"});
+        CmdResult r = Ctl(kDomain, "robot-s",
+                          i % 2 == 0 ? std::vector<std::string>{"ingest", "color", csv}
+                                     : std::vector<std::string>{"train", "color"},
+                          &stop);
         if (r.rc != 0 || !r.json.is_object()) break;
         writes_acked++;
         if (r.json.contains("stored")) acked_rows += r.json["stored"].get<long>();
@@ -193,6 +195,8 @@ TEST(Fault, DaemonKilledWhileWritingItsStoreReopensWithEveryCommittedRecord) {
     std::this_thread::sleep_for(std::chrono::milliseconds(kill_after_ms(rng)));
     s->Signal(SIGKILL);
     s->Wait(5);
+    // The call in flight can get no answer now: end it rather than wait out rmxctl's timeout (25 s
+    // under ASan). It counts as not acknowledged, like a call the kill cut off.
     stop = true;
     writer.join();
   }

@@ -113,7 +113,7 @@ int Process::Wait(double timeout_s) {
 
 std::string Process::Log() const { return ReadFile(log_); }
 
-CmdResult RunCommand(const std::vector<std::string>& argv, double timeout_s) {
+CmdResult RunCommand(const std::vector<std::string>& argv, double timeout_s, const std::atomic<bool>* cancel) {
   char out_t[] = "/tmp/rmx-out-XXXXXX", err_t[] = "/tmp/rmx-err-XXXXXX";
   int out_fd = mkstemp(out_t), err_fd = mkstemp(err_t);
   CmdResult r;
@@ -127,7 +127,7 @@ CmdResult RunCommand(const std::vector<std::string>& argv, double timeout_s) {
         r.rc = WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
         break;
       }
-      if (Clock::now() >= deadline) {
+      if (Clock::now() >= deadline || (cancel && *cancel)) {
         kill(pid, SIGKILL);
         waitpid(pid, &st, 0);
         r.rc = -1;
@@ -174,12 +174,13 @@ std::unique_ptr<Process> StartRmxd(const TempDir& dir, const Json& config, const
   return std::make_unique<Process>(argv, dir.File(id + ".log"));
 }
 
-CmdResult Ctl(int domain, const std::string& robot, const std::vector<std::string>& args) {
+CmdResult Ctl(int domain, const std::string& robot, const std::vector<std::string>& args,
+              const std::atomic<bool>* cancel) {
   std::vector<std::string> argv = {Bin("rmxctl"), "--domain", std::to_string(domain), "--timeout",
                                    std::to_string(5 * TimeScale()), "--json"};
   if (!robot.empty()) argv.insert(argv.end(), {"--robot", robot});
   argv.insert(argv.end(), args.begin(), args.end());
-  return RunCommand(argv, 15);
+  return RunCommand(argv, 15, cancel);
 }
 
 double WaitUntil(const std::function<bool()>& pred, double timeout_s, int poll_ms) {

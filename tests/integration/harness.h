@@ -4,6 +4,7 @@
 
 #include <sys/types.h>
 
+#include <atomic>
 #include <functional>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -59,8 +60,9 @@ double TimeScale();
 // like every deadline here: "8000" in a normal build.
 std::string ScaledMs(int ms);
 
-// Runs a command with a deadline; kills it at the deadline (rc = -1).
-CmdResult RunCommand(const std::vector<std::string>& argv, double timeout_s);
+// Runs a command with a deadline; kills it at the deadline (rc = -1), or as soon as `*cancel` turns
+// true (rc = -1), e.g. when the daemon it waits for was killed and no answer can come.
+CmdResult RunCommand(const std::vector<std::string>& argv, double timeout_s, const std::atomic<bool>* cancel = nullptr);
 
 std::string Bin(const std::string& name);           // build/bin/<name>
 std::string SourcePath(const std::string& rel);     // <source dir>/<rel>
@@ -71,8 +73,10 @@ Json RobotConfig(const std::string& robot_id, int domain, const std::string& sto
 // Starts rmxd with `config` written to dir/<robot_id>.json.
 std::unique_ptr<Process> StartRmxd(const TempDir& dir, const Json& config, const std::vector<std::string>& extra = {});
 
-// rmxctl --domain D --robot R --json ARGS... (timeout 5 s inside, 15 s outside, times TimeScale())
-CmdResult Ctl(int domain, const std::string& robot, const std::vector<std::string>& args);
+// rmxctl --domain D --robot R --json ARGS... (timeout 5 s inside, 15 s outside, times TimeScale());
+// `cancel` as for RunCommand.
+CmdResult Ctl(int domain, const std::string& robot, const std::vector<std::string>& args,
+              const std::atomic<bool>* cancel = nullptr);
 
 // Calls `pred` every `poll_ms` (default 100 ms) until it is true or `timeout_s` passed; returns the
 // seconds it took, or -1 when it never became true.
