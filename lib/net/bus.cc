@@ -48,7 +48,7 @@ Status Bus::Impl::Create(const BusOptions& o) {
   const dds_entity_t pp = participant.get();
   // Ignore our own samples (a daemon never receives what it published), and tag every reader with
   // our robot id, so that a publisher can wait for this robot's reader (WaitForReaders).
-  auto local = [&](Qos q) {
+  auto reader_qos = [&](Qos q) {
     dds_qset_ignorelocal(q.get(), DDS_IGNORELOCAL_PARTICIPANT);
     return Tagged(std::move(q), o.robot_id);
   };
@@ -66,12 +66,12 @@ Status Bus::Impl::Create(const BusOptions& o) {
   RMX_ASSIGN_OR_RETURN(mapping_w, Writer<MappingMsg>::Create(pp, MappingQos()));
   RMX_ASSIGN_OR_RETURN(reply_w, Writer<ReplyMsg>::Create(pp, CommandQos(o.robot_id)));
   // Reader liveliness must accept the writer's lease: a reader asks for "infinite" by default.
-  RMX_ASSIGN_OR_RETURN(announce_r, Reader<AnnounceMsg>::Create(pp, local(AnnounceQos(600000))));
-  RMX_ASSIGN_OR_RETURN(model_r, Reader<core::WireModel>::Create(pp, local(ModelQos())));
-  RMX_ASSIGN_OR_RETURN(membership_r, Reader<MembershipMsg>::Create(pp, local(StreamQos())));
-  RMX_ASSIGN_OR_RETURN(certainty_r, Reader<CertaintyMsg>::Create(pp, local(StreamQos())));
-  RMX_ASSIGN_OR_RETURN(label_r, Reader<LabelMsg>::Create(pp, local(StreamQos())));
-  RMX_ASSIGN_OR_RETURN(mapping_r, Reader<MappingMsg>::Create(pp, local(MappingQos())));
+  RMX_ASSIGN_OR_RETURN(announce_r, Reader<AnnounceMsg>::Create(pp, reader_qos(AnnounceQos(600000))));
+  RMX_ASSIGN_OR_RETURN(model_r, Reader<core::WireModel>::Create(pp, reader_qos(ModelQos())));
+  RMX_ASSIGN_OR_RETURN(membership_r, Reader<MembershipMsg>::Create(pp, reader_qos(StreamQos())));
+  RMX_ASSIGN_OR_RETURN(certainty_r, Reader<CertaintyMsg>::Create(pp, reader_qos(StreamQos())));
+  RMX_ASSIGN_OR_RETURN(label_r, Reader<LabelMsg>::Create(pp, reader_qos(StreamQos())));
+  RMX_ASSIGN_OR_RETURN(mapping_r, Reader<MappingMsg>::Create(pp, reader_qos(MappingQos())));
   RMX_ASSIGN_OR_RETURN(command_r, Reader<CommandMsg>::Create(pp, CommandQos(o.robot_id)));
   if (auto w = Writer<ManifestMsg>::Create(pp, ModelQos()); w.ok()) {
     manifest_w = std::move(w).value();
@@ -79,16 +79,16 @@ Status Bus::Impl::Create(const BusOptions& o) {
     return w.status();
   }
   RMX_ASSIGN_OR_RETURN(revocation_w, Writer<RevocationMsg>::Create(pp, MappingQos()));
-  RMX_ASSIGN_OR_RETURN(revocation_r, Reader<RevocationMsg>::Create(pp, local(MappingQos())));
+  RMX_ASSIGN_OR_RETURN(revocation_r, Reader<RevocationMsg>::Create(pp, reader_qos(MappingQos())));
   RMX_ASSIGN_OR_RETURN(chunk_request_w, Writer<ChunkRequestMsg>::Create(pp, MappingQos()));
   if (auto w = Writer<ChunkMsg>::Create(pp, ChunkQos()); w.ok()) {
     chunk_w = std::move(w).value();
   } else if (!o.model_writer_optional) {
     return w.status();
   }
-  RMX_ASSIGN_OR_RETURN(manifest_r, Reader<ManifestMsg>::Create(pp, local(ModelQos())));
-  RMX_ASSIGN_OR_RETURN(chunk_request_r, Reader<ChunkRequestMsg>::Create(pp, local(MappingQos())));
-  RMX_ASSIGN_OR_RETURN(chunk_r, Reader<ChunkMsg>::Create(pp, local(ChunkQos())));
+  RMX_ASSIGN_OR_RETURN(manifest_r, Reader<ManifestMsg>::Create(pp, reader_qos(ModelQos())));
+  RMX_ASSIGN_OR_RETURN(chunk_request_r, Reader<ChunkRequestMsg>::Create(pp, reader_qos(MappingQos())));
+  RMX_ASSIGN_OR_RETURN(chunk_r, Reader<ChunkMsg>::Create(pp, reader_qos(ChunkQos())));
 
   RMX_ASSIGN_OR_RETURN(waitset, Checked(dds_create_waitset(pp), "create waitset"));
   RMX_ASSIGN_OR_RETURN(stop, Checked(dds_create_guardcondition(pp), "create guard condition"));

@@ -1,18 +1,22 @@
 #include "net/matched.h"
 
-#include <algorithm>
-
 namespace rmx::net {
 
 std::vector<std::string> MatchedRobots(dds_entity_t entity, bool entity_is_writer) {
-  dds_instance_handle_t handles[128];
-  const dds_return_t n = entity_is_writer ? dds_get_matched_subscriptions(entity, handles, 128)
-                                          : dds_get_matched_publications(entity, handles, 128);
+  // Cyclone returns the number matched, which may exceed the array: grow it and ask again.
+  std::vector<dds_instance_handle_t> handles(64);
+  dds_return_t n;
+  for (;;) {
+    n = entity_is_writer ? dds_get_matched_subscriptions(entity, handles.data(), handles.size())
+                         : dds_get_matched_publications(entity, handles.data(), handles.size());
+    if (n <= dds_return_t(handles.size())) break;
+    handles.resize(size_t(n));
+  }
   std::vector<std::string> out;
-  for (int i = 0; i < std::min<int>(n, 128); i++) {
+  for (int i = 0; i < n; i++) {
     dds_builtintopic_endpoint_t* ep = entity_is_writer ? dds_get_matched_subscription_data(entity, handles[i])
                                                        : dds_get_matched_publication_data(entity, handles[i]);
-    if (!ep) continue;
+    if (!ep) continue;  // unmatched since
     void* data = nullptr;
     size_t size = 0;
     if (ep->qos && dds_qget_userdata(ep->qos, &data, &size) && data) {

@@ -11,7 +11,7 @@
 namespace rmx::net {
 
 // The tags of the readers matched with writer `entity` (entity_is_writer) or of the writers matched
-// with reader `entity`.
+// with reader `entity`, however many (an error reads as none).
 std::vector<std::string> MatchedRobots(dds_entity_t entity, bool entity_is_writer);
 
 // Whether `tags` holds `robot`; an empty `robot` asks for any tagged endpoint.

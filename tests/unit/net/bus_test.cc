@@ -271,8 +271,8 @@ TEST_F(BusTest, DestroyWithoutLeaveIsNotClean) {
   EXPECT_FALSE(first.clean);
 }
 
-// A short-lived publisher (rmx-inject --wait-for) waits for the named robot's model reader, not for
-// any reader: another daemon's reader matching first must not let it publish and leave too early.
+// A short-lived publisher (rmx-inject --wait-for) waits for the named robot's reader, not for any
+// reader: another daemon's reader matching first must not let it publish and leave too early.
 TEST_F(BusTest, WaitForReadersWaitsForTheNamedRobotsReader) {
   RecordingHandler ha, hb;
   std::unique_ptr<Bus> a = OpenBus(a_id_, &ha);
