@@ -1,6 +1,12 @@
 #include "core/config.h"
 
+#include <algorithm>
+#include <cassert>
+#include <cerrno>
+#include <cstring>
+#include <filesystem>
 #include <fstream>
+#include <functional>
 #include <set>
 #include <sstream>
 
@@ -43,7 +49,7 @@ N BuildSchema() {
       {"robot_id", N::String("Robot id, unique in the DDS domain.").Required().Pattern("[A-Za-z0-9_.-]{1,64}")},
       {"domain", N::Int("DDS domain id.", 0, 232).Default("0")},
       {"dds_config", N::String("Cyclone DDS XML file or URI. Empty: CYCLONEDDS_URI, else the built-in loopback config.").Default("\"\"")},
-      {"store", N::String("SQLite store file (created if missing); large model payloads and chunks go to files in the directory <store>.blobs beside it.").Default("rmx-<robot_id>.db")},
+      {"store", N::String("SQLite store file (created if missing; its folder must exist); large model payloads and chunks go to files in the directory <store>.blobs beside it. One rmxd at a time: a store another process holds open is refused.").Default("rmx-<robot_id>.db")},
       {"log_level", N::String("Log level.").Choices({"trace", "debug", "info", "warn", "error"}).Default("info")},
       {"liveliness_lease_ms", N::Int("Liveliness lease of the Announce writer: a crashed robot is shown not alive within it.", 100, 600000).Default("2000")},
       {"domains", N::Map("Sensor domains: name -> ordered dimension names.", N::Array("dimension names", N::String("dimension"))).Default("{}")},
@@ -77,6 +83,14 @@ N BuildSchema() {
           {"team_dir", N::String("Directory made by make-team.sh (ca.pem, <robot_id>/cert.pem, key.pem, permissions.p7s). With it, this robot signs its models when it has a key there, and obeys the revocation lists the team CA signs.").Default("\"\"")},
           {"require_signatures", N::Bool("Refuse a peer's model (and chunked manifest) unless its owner signed it with a certificate of the team CA; checked before anything is decoded. Needs team_dir.").Default("false")},
           {"dds", N::Bool("Turn on DDS Security (authentication, access control, encryption) with the team's certificates, governance and this robot's permissions. Needs team_dir. rmxctl then needs a secured Cyclone config too (--dds-config TEAM_DIR/<robot>/cyclonedds.xml).").Default("false")},
+      }).Default("{}")},
+      {"limits", N::Object("What peers and users can make this robot hold. Each limit that is hit is counted (rmxctl stats) and logged; docs/robustness.md.", {
+          {"model_sample_bytes", N::Int("Largest model a peer may send whole, as one rmx/Model sample. A larger sample is dropped by the DDS reader before anything is allocated for it (models_dropped/too_large); the same bound holds for every sample this daemon reads. At least transfer.chunked_min_bytes.", 4096, 2.0e9).Default("67108864")},
+          {"chunked_model_bytes", N::Int("Largest model a peer may send chunked (the payload its manifest announces); a larger manifest is dropped before a chunk is asked for.", 4096, 9.0e15).Default("1073741824")},
+          {"peer_store_bytes", N::Int("Received models kept per peer (meta and payload of every version stored). Beyond it the peer's oldest received versions are deleted, the latest version of each of its learners last (models_evicted); a model larger than this on its own is dropped (models_dropped/quota). Own models are never evicted.", 4096, 9.0e15).Default("2147483648")},
+          {"command_bytes", N::Int("Largest command (rmxctl, the Python client) this daemon takes, and largest reply it sends: a larger command is refused (commands_dropped/too_large), a larger reply becomes an error. rmxctl splits the rows of ingest, observe and predict into commands below it.", 65536, 2.0e9).Default("16777216")},
+          {"csv_line_bytes", N::Int("Largest CSV line rmxctl reads for this robot (it asks the daemon before reading): a longer line is reported and skipped, never held whole in memory.", 1024, 2.0e9).Default("1048576")},
+          {"csv_field_bytes", N::Int("Largest label, context id or column name of a row, from rmxctl or any client: a row with a longer one is skipped by rmxctl and refused by the daemon (rows_refused/field_too_large). At most csv_line_bytes.", 16, 2.0e9).Default("65536")},
       }).Default("{}")},
       {"transfer", N::Object("Model transfer (docs/wire.md#chunked-model-transfer). The progress of chunked transfers (held/total, rate, time left, state) is shown by `rmxctl transfers` and `rmxctl watch`.", {
           {"chunked_min_bytes", N::Int("Models whose envelope is at least this large travel as a manifest plus content-addressed chunks (a receiver fetches only the chunks it lacks); smaller ones as one rmx/Model sample.", 0, 9.0e15).Default("1048576")},
@@ -236,15 +250,135 @@ Status ParseSettings(const Json& doc, Config& c) {
   return Status::Ok();
 }
 
-}  // namespace
 
-Result<Config> ParseConfig(const std::string& text) {
-  Json doc;
+// Throws DuplicateKey from inside nlohmann's parser: a key given twice in one object (nlohmann keeps
+// the last one silently, so `"robot_id": "a", "robot_id": "b"` would be robot b).
+struct DuplicateKey {
+  std::string path;
+};
+
+// The path of each container as the parser enters it ("learners[0].options"), and the keys seen in
+// each object, so that a repeated key is refused with its full path.
+class KeyChecker {
+ public:
+  bool operator()(int /*depth*/, Json::parse_event_t event, Json& parsed) {
+    using E = Json::parse_event_t;
+    switch (event) {
+      case E::object_start:
+      case E::array_start:
+        frames_.push_back({ChildPath(), {}, event == E::array_start, 0, ""});
+        break;
+      case E::key: {
+        Frame& f = frames_.back();
+        f.key = parsed.get<std::string>();
+        if (!f.keys.insert(f.key).second) throw DuplicateKey{ChildPath()};
+        break;
+      }
+      case E::object_end:
+      case E::array_end:
+        frames_.pop_back();
+        Advance();
+        break;
+      case E::value:
+        Advance();
+        break;
+    }
+    return true;
+  }
+
+ private:
+  struct Frame {
+    std::string path;
+    std::set<std::string> keys;
+    bool array = false;
+    size_t index = 0;
+    std::string key;  // the object's current key
+  };
+  std::string ChildPath() const {
+    if (frames_.empty()) return "";
+    const Frame& f = frames_.back();
+    if (f.array) return f.path + "[" + std::to_string(f.index) + "]";
+    return f.path.empty() ? f.key : f.path + "." + f.key;
+  }
+  void Advance() {
+    if (!frames_.empty() && frames_.back().array) frames_.back().index++;
+  }
+  std::vector<Frame> frames_;
+};
+
+Result<Json> ParseStrictJson(const std::string& text) {
   try {
-    doc = Json::parse(text);
+    KeyChecker checker;
+    return Json::parse(text, std::ref(checker));
+  } catch (const DuplicateKey& d) {
+    return Status::InvalidArgument(d.path + ": key given twice (only one value may be meant)");
   } catch (const std::exception& e) {
     return Status::InvalidArgument(std::string("not valid JSON: ") + e.what());
   }
+}
+
+// The schema node of a top-level field.
+const SchemaNode& FieldNode(const std::string& field) {
+  for (const auto& [name, node] : ConfigSchema().fields)
+    if (name == field) return node;
+  assert(false && "no such top-level config field");
+  return ConfigSchema();
+}
+
+// Checks one command-line value as the file's field would be checked, naming the flag, and puts it in
+// the document.
+Status Override(Json& doc, const char* field, const char* flag, const Json& value) {
+  if (value.is_string() && value.get<std::string>().empty())
+    return Status::InvalidArgument(std::string(flag) + ": must not be empty");
+  RMX_RETURN_IF_ERROR(ValidateJson(value, FieldNode(field), flag));
+  doc[field] = value;
+  return Status::Ok();
+}
+
+Status ApplyOverrides(Json& doc, const ConfigOverrides& o) {
+  if (o.robot_id) RMX_RETURN_IF_ERROR(Override(doc, "robot_id", "--robot-id", *o.robot_id));
+  if (o.store) RMX_RETURN_IF_ERROR(Override(doc, "store", "--store", *o.store));
+  if (o.domain) RMX_RETURN_IF_ERROR(Override(doc, "domain", "--domain", *o.domain));
+  if (o.log_level) RMX_RETURN_IF_ERROR(Override(doc, "log_level", "--log-level", *o.log_level));
+  return Status::Ok();
+}
+
+Status ParseLimits(const Json& doc, Config& c) {
+  if (doc.contains("limits")) {
+    const Json& l = doc["limits"];
+    Limits& m = c.limits;
+    m.model_sample_bytes = Get<uint64_t>(l, "model_sample_bytes", m.model_sample_bytes);
+    m.chunked_model_bytes = Get<uint64_t>(l, "chunked_model_bytes", m.chunked_model_bytes);
+    m.peer_store_bytes = Get<uint64_t>(l, "peer_store_bytes", m.peer_store_bytes);
+    m.command_bytes = Get<uint64_t>(l, "command_bytes", m.command_bytes);
+    m.csv_line_bytes = Get<uint64_t>(l, "csv_line_bytes", m.csv_line_bytes);
+    m.csv_field_bytes = Get<uint64_t>(l, "csv_field_bytes", m.csv_field_bytes);
+  }
+  if (c.limits.csv_field_bytes > c.limits.csv_line_bytes)
+    return Invalid("limits.csv_field_bytes: " + std::to_string(c.limits.csv_field_bytes) +
+                   " is more than limits.csv_line_bytes (" + std::to_string(c.limits.csv_line_bytes) + ")");
+  // A model at least chunked_min_bytes large travels chunked, a smaller one whole: a whole one must fit
+  // the sample limit, or it could travel neither way (peers with the same limits would drop it).
+  if (c.chunked_min_bytes > c.limits.model_sample_bytes)
+    return Invalid("transfer.chunked_min_bytes: " + std::to_string(c.chunked_min_bytes) +
+                   " is more than limits.model_sample_bytes (" + std::to_string(c.limits.model_sample_bytes) +
+                   "): models between the two could be sent neither whole nor chunked");
+  return Status::Ok();
+}
+
+}  // namespace
+
+uint64_t Limits::DdsSampleBytes() const {
+  // A chunk sample carries at most 1 MiB of a model (core/chunking.h) and every other topic less than
+  // the larger limit; 64 KiB covers the envelope's strings, a signature and CDR's framing.
+  const uint64_t largest = std::max({model_sample_bytes, command_bytes, uint64_t(2) << 20});
+  return std::min<uint64_t>(largest + (uint64_t(64) << 10), 0x7fffffff);  // Cyclone's limit is 32-bit
+}
+
+Result<Config> ParseConfig(const std::string& text, const ConfigOverrides& overrides) {
+  RMX_ASSIGN_OR_RETURN(Json doc, ParseStrictJson(text));
+  if (!doc.is_object()) return Status::InvalidArgument(std::string("(top level): must be an object, not ") + doc.type_name());
+  RMX_RETURN_IF_ERROR(ApplyOverrides(doc, overrides));
   if (Status s = ValidateJson(doc, ConfigSchema()); !s.ok()) return s;
 
   Config c;
@@ -252,21 +386,25 @@ Result<Config> ParseConfig(const std::string& text) {
   c.domain = Get<int>(doc, "domain", 0);
   c.dds_config = Get<std::string>(doc, "dds_config", "");
   c.store = Get<std::string>(doc, "store", "rmx-" + c.robot_id + ".db");
+  if (c.store.empty()) return Invalid("store: must not be empty (leave it out for rmx-<robot_id>.db)");
   c.log_level = Get<std::string>(doc, "log_level", "info");
   c.liveliness_lease_ms = Get<int>(doc, "liveliness_lease_ms", 2000);
   RMX_RETURN_IF_ERROR(ParseDomains(doc, c));
   RMX_RETURN_IF_ERROR(ParseLearners(doc, c));
   RMX_RETURN_IF_ERROR(ParseSources(doc, c));
   RMX_RETURN_IF_ERROR(ParseSettings(doc, c));
+  RMX_RETURN_IF_ERROR(ParseLimits(doc, c));
   return c;
 }
 
-Result<Config> LoadConfig(const std::string& path) {
+Result<Config> LoadConfig(const std::string& path, const ConfigOverrides& overrides) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) return Status::Io("config file " + path + " is a directory");
   std::ifstream in(path);
-  if (!in) return Status::Io("cannot read config file " + path);
+  if (!in) return Status::Io("cannot read config file " + path + ": " + std::strerror(errno));
   std::ostringstream os;
   os << in.rdbuf();
-  auto c = ParseConfig(os.str());
+  auto c = ParseConfig(os.str(), overrides);
   if (!c.ok()) return c.status().Annotate(path);
   return c;
 }

@@ -4,6 +4,7 @@
 
 #include <cstdint>
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -59,6 +60,20 @@ struct SecurityConfig {
   bool dds = false;                 // DDS Security with the team's certificates and permissions
 };
 
+// What peers and users can make a robot hold (config `limits`; docs/robustness.md). Each limit that is
+// hit is counted and logged where it is checked.
+struct Limits {
+  uint64_t model_sample_bytes = uint64_t(64) << 20;   // largest model a peer may send whole (one rmx/Model sample)
+  uint64_t chunked_model_bytes = uint64_t(1) << 30;   // largest model a peer may send chunked (its manifest's payload)
+  uint64_t peer_store_bytes = uint64_t(2) << 30;      // received models kept per peer; the oldest go first
+  uint64_t command_bytes = uint64_t(16) << 20;        // largest rmxctl command (and reply)
+  uint64_t csv_line_bytes = uint64_t(1) << 20;        // largest CSV line rmxctl reads for this robot
+  uint64_t csv_field_bytes = uint64_t(64) << 10;      // largest label, context id or name in a row
+  // What the DDS reader may make the daemon allocate for one sample before any check of ours: the
+  // larger of the sample limits plus room for the envelope's other fields.
+  uint64_t DdsSampleBytes() const;
+};
+
 struct Config {
   std::string robot_id;
   int domain = 0;
@@ -83,16 +98,28 @@ struct Config {
   bool mapping_mutual = true;        // a pair must be the best of its row and of its column
   int negotiation_timeout_ms = 10000;
   SecurityConfig security;
+  Limits limits;
 
   const LearnerConfig* FindLearner(const std::string& name) const;
 };
 
 const SchemaNode& ConfigSchema();
 
-// Parses and validates. kInvalidArgument "<field>: <problem>" naming the first bad field;
-// cross-field checks too (a learner's domain must be declared, a source's learner must exist, names unique).
-Result<Config> ParseConfig(const std::string& json_text);
-// kIo when the file cannot be read; otherwise as ParseConfig, with the file name in the message.
-Result<Config> LoadConfig(const std::string& path);
+// Values given on rmxd's command line; each replaces the file's field and is checked as the file's is,
+// with the flag named in the error ("--robot-id: ...").
+struct ConfigOverrides {
+  std::optional<std::string> robot_id;   // --robot-id
+  std::optional<std::string> store;      // --store
+  std::optional<int64_t> domain;         // --domain
+  std::optional<std::string> log_level;  // --log-level
+};
+
+// Parses and validates. kInvalidArgument "<field>: <problem>" naming the first bad field; a key given
+// twice in one object is such an error too. Cross-field checks (a learner's domain must be declared, a
+// source's learner must exist, names unique, limits consistent).
+Result<Config> ParseConfig(const std::string& json_text, const ConfigOverrides& overrides = {});
+// kIo when the file cannot be read (missing, a directory, unreadable); otherwise as ParseConfig, with
+// the file name in the message.
+Result<Config> LoadConfig(const std::string& path, const ConfigOverrides& overrides = {});
 
 }  // namespace rmx::core

@@ -46,6 +46,15 @@ std::string Join(const std::vector<std::string>& v) {
 
 std::string Child(const std::string& path, const std::string& key) { return path.empty() ? key : path + "." + key; }
 
+// A value as it may appear in a one-line message: JSON-quoted (a newline shows as \n, bytes that are not
+// UTF-8 as U+FFFD) and cut to 60 characters with its length said.
+std::string Quote(const std::string& v) {
+  constexpr size_t kShown = 60;
+  std::string q = Json(v.size() > kShown ? v.substr(0, kShown) : v).dump(-1, ' ', false, Json::error_handler_t::replace);
+  if (v.size() > kShown) q += "... (" + std::to_string(v.size()) + " bytes)";
+  return q;
+}
+
 Status Bad(const std::string& path, const std::string& what) {
   return Status::InvalidArgument((path.empty() ? "(top level)" : path) + ": " + what);
 }
@@ -78,9 +87,9 @@ Status ValidateJson(const Json& doc, const SchemaNode& n, const std::string& pat
       if (!doc.is_string()) return Bad(path, std::string("must be a string, not ") + doc.type_name());
       const std::string v = doc.get<std::string>();
       if (!n.choices.empty() && std::find(n.choices.begin(), n.choices.end(), v) == n.choices.end())
-        return Bad(path, "unknown value \"" + v + "\" (one of: " + Join(n.choices) + ")");
+        return Bad(path, "unknown value " + Quote(v) + " (one of: " + Join(n.choices) + ")");
       if (!n.pattern.empty() && !std::regex_match(v, std::regex(n.pattern)))
-        return Bad(path, "\"" + v + "\" does not match " + n.pattern);
+        return Bad(path, Quote(v) + " does not match " + n.pattern);
       return Status::Ok();
     }
     case T::kInt:

@@ -148,12 +148,13 @@ TEST(Config, ExplicitValuesOverrideDefaults) {
 }
 
 TEST(Config, LearnerCorrespondenceParsesAndMustHoldNames) {
-  Result<Config> r = ParseConfig(With(R"("domains": {"arm": ["a"]}, "learners": [{"name": "q", "kind": "q-reuse",
-      "domain": "arm", "correspondence": {"shoulder_roll": "elbow_roll"}}])"));
+  // Not With(): its domains and learners would be keys given twice.
+  Result<Config> r = ParseConfig(R"({"robot_id": "robot-a", "domains": {"arm": ["a"]}, "learners": [{"name": "q",
+      "kind": "q-reuse", "domain": "arm", "correspondence": {"shoulder_roll": "elbow_roll"}}]})");
   ASSERT_TRUE(r.ok()) << r.status().ToString();
   EXPECT_EQ(r->learners[0].correspondence.at("shoulder_roll"), "elbow_roll");
-  Result<Config> bad = ParseConfig(With(R"("domains": {"arm": ["a"]}, "learners": [{"name": "q", "kind": "q-reuse",
-      "domain": "arm", "correspondence": {"shoulder_roll": 3}}])"));
+  Result<Config> bad = ParseConfig(R"({"robot_id": "robot-a", "domains": {"arm": ["a"]}, "learners": [{"name": "q",
+      "kind": "q-reuse", "domain": "arm", "correspondence": {"shoulder_roll": 3}}]})");
   ASSERT_FALSE(bad.ok());
   EXPECT_NE(bad.status().message().find("correspondence"), std::string::npos) << bad.status().message();
 }
@@ -272,6 +273,76 @@ TEST(ConfigErrors, InvalidJson) {
   }
 }
 
+// Issue 22, repro 10: nlohmann keeps the last of two equal keys, so a config could say two things.
+TEST(ConfigErrors, AKeyGivenTwiceIsRefusedWithItsPath) {
+  EXPECT_TRUE(IsConfigError(R"({"robot_id": "a", "robot_id": "b"})", "robot_id", "key given twice"));
+  EXPECT_TRUE(IsConfigError(R"({"robot_id": "a", "merge": {"policy": "auto", "policy": "off"}})", "merge.policy",
+                            "key given twice"));
+  EXPECT_TRUE(IsConfigError(R"({"robot_id": "a", "domains": {"c": ["r"]}, "learners": [
+      {"name": "x", "kind": "property", "domain": "c"},
+      {"name": "y", "kind": "property", "domain": "c", "options": {"k": 1, "k": 2}}]})",
+                            "learners[1].options.k", "key given twice"));
+  // Equal keys in different objects are fine.
+  EXPECT_TRUE(ParseConfig(R"({"robot_id": "a", "merge": {"policy": "off"}, "train": {"auto": true},
+      "publish": {"on_train": true}, "shared_context": {"keep": 10}, "history": {"keep_versions": 1}})").ok());
+}
+
+TEST(ConfigErrors, AnEmptyStoreIsRefusedNamingTheField) {
+  EXPECT_TRUE(IsConfigError(With(R"("store": "")"), "store", "must not be empty"));
+}
+
+TEST(ConfigErrors, ValuesInMessagesStayOnOneLineAndShort) {
+  EXPECT_TRUE(IsConfigError(R"({"robot_id": "a\nb"})", "robot_id", R"("a\nb" does not match)"));
+  const std::string long_id(300, 'x');
+  Result<Config> c = ParseConfig(R"({"robot_id": ")" + long_id + R"("})");
+  EXPECT_TRUE(IsError(c, Code::kInvalidArgument, "... (300 bytes) does not match"));
+}
+
+TEST(Config, LimitsHaveDefaultsAndBoundWhatDdsMayAllocate) {
+  Result<Config> c = ParseConfig(With(""));
+  ASSERT_TRUE(c.ok()) << c.status().ToString();
+  EXPECT_EQ(c->limits.model_sample_bytes, uint64_t(64) << 20);
+  EXPECT_EQ(c->limits.command_bytes, uint64_t(16) << 20);
+  EXPECT_EQ(c->limits.peer_store_bytes, uint64_t(2) << 30);
+  EXPECT_EQ(c->limits.csv_line_bytes, uint64_t(1) << 20);
+  EXPECT_EQ(c->limits.csv_field_bytes, uint64_t(64) << 10);
+  EXPECT_EQ(c->limits.DdsSampleBytes(), (uint64_t(64) << 20) + (64 << 10));
+  Result<Config> small = ParseConfig(With(R"("limits": {"model_sample_bytes": 1048576, "command_bytes": 4194304},
+      "transfer": {"chunked_min_bytes": 65536})"));
+  ASSERT_TRUE(small.ok()) << small.status().ToString();
+  EXPECT_EQ(small->limits.DdsSampleBytes(), (uint64_t(4) << 20) + (64 << 10));
+}
+
+TEST(ConfigErrors, LimitsMustAgreeWithEachOtherAndTheTransfer) {
+  EXPECT_TRUE(IsConfigError(With(R"("limits": {"model_sample_bytes": 65536})"), "transfer.chunked_min_bytes",
+                            "neither whole nor chunked"));
+  EXPECT_TRUE(IsConfigError(With(R"("limits": {"csv_line_bytes": 2048, "csv_field_bytes": 4096})"),
+                            "limits.csv_field_bytes", "more than limits.csv_line_bytes"));
+  EXPECT_TRUE(IsConfigError(With(R"("limits": {"command_bytes": 100})"), "limits.command_bytes", "out of range"));
+}
+
+// Issue 22, repro 9: flags are checked as the file's fields are, and name the flag.
+TEST(ConfigOverridesTest, FlagsAreCheckedLikeTheFileAndNameTheFlag) {
+  auto with = [](ConfigOverrides o) { return ParseConfig(With(""), o); };
+  for (const std::string& bad : std::vector<std::string>{"a/b", "a b", "a\nb", std::string(300, 'r')}) {
+    Result<Config> c = with({bad, {}, {}, {}});
+    EXPECT_TRUE(IsError(c, Code::kInvalidArgument, "--robot-id: ")) << bad;
+    if (!c.ok()) {
+      EXPECT_EQ(c.status().message().find('\n'), std::string::npos) << c.status().message();
+    }
+  }
+  EXPECT_TRUE(IsError(with({"", {}, {}, {}}), Code::kInvalidArgument, "--robot-id: must not be empty"));
+  EXPECT_TRUE(IsError(with({{}, "", {}, {}}), Code::kInvalidArgument, "--store: must not be empty"));
+  EXPECT_TRUE(IsError(with({{}, {}, 233, {}}), Code::kInvalidArgument, "--domain: value 233 is out of range"));
+  EXPECT_TRUE(IsError(with({{}, {}, {}, "loud"}), Code::kInvalidArgument, "--log-level: unknown value"));
+  Result<Config> good = with({"robot-z", {}, 7, "debug"});
+  ASSERT_TRUE(good.ok()) << good.status().ToString();
+  EXPECT_EQ(good->robot_id, "robot-z");
+  EXPECT_EQ(good->store, "rmx-robot-z.db");  // the default store follows the robot id given
+  EXPECT_EQ(good->domain, 7);
+  EXPECT_EQ(good->log_level, "debug");
+}
+
 class ConfigFile : public ::testing::Test {
  protected:
   void SetUp() override {
@@ -296,6 +367,10 @@ TEST_F(ConfigFile, LoadsAValidFile) {
 TEST_F(ConfigFile, MissingFileIsIo) {
   const std::string path = (dir_ / "absent.json").string();
   EXPECT_TRUE(IsError(LoadConfig(path), Code::kIo, path));
+}
+
+TEST_F(ConfigFile, AFolderIsIoNotInvalidJson) {
+  EXPECT_TRUE(IsError(LoadConfig(dir_.string()), Code::kIo, "is a directory"));
 }
 
 TEST_F(ConfigFile, ErrorsNameTheFile) {
