@@ -23,8 +23,9 @@ Reply Peers(const StoreVerbDeps& d) {
 
 Reply Models(const StoreVerbDeps& d, const core::Bytes& body) {
   RMX_ASSIGN_OR_RETURN(Json a, Args(body));
+  RMX_ASSIGN_OR_RETURN(std::vector<store::StoredModel> models, d.models->LatestModelSummaries(OptString(a, "peer")));
   Json rows = Json::array();
-  for (const auto& m : d.models->LatestModelSummaries(OptString(a, "peer"))) rows.push_back(ModelRow(m));
+  for (const auto& m : models) rows.push_back(ModelRow(m));
   return core::ToCbor({{"robot_id", d.robot_id}, {"models", rows}});
 }
 

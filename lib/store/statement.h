@@ -156,6 +156,13 @@ inline Status Exec(sqlite3* db, const char* sql) {
 //             The fsync was half of a received small model's cost (docs/performance.md).
 enum class Durability { kDurable, kCrashSafe };
 
+// Why the last commit on this thread was refused by the store's commit hook (Store::OnCommit: the
+// store's files are damaged), for the Status of the COMMIT that failed.
+inline std::string& CommitRefusal() {
+  static thread_local std::string reason;
+  return reason;
+}
+
 // Runs `body` in one write transaction. IMMEDIATE takes the write lock up front, so a concurrent
 // writer (another process on the same file) waits in busy_timeout instead of failing at COMMIT.
 inline Status InTransaction(sqlite3* db, const std::function<Status()>& body, Durability d = Durability::kDurable) {
@@ -164,7 +171,11 @@ inline Status InTransaction(sqlite3* db, const std::function<Status()>& body, Du
       Exec(db, d == Durability::kDurable ? "PRAGMA synchronous = FULL" : "PRAGMA synchronous = NORMAL"));
   RMX_RETURN_IF_ERROR(Exec(db, "BEGIN IMMEDIATE"));
   Status s = body();
-  if (s.ok()) s = Exec(db, "COMMIT");
+  if (s.ok()) {
+    s = Exec(db, "COMMIT");
+    // Rolled back by the commit hook: nothing of it is kept, and the hook said why.
+    if (!s.ok() && sqlite3_extended_errcode(db) == SQLITE_CONSTRAINT_COMMITHOOK) s = Status::Io(CommitRefusal());
+  }
   if (!s.ok() && !sqlite3_get_autocommit(db)) (void)Exec(db, "ROLLBACK");
   return s;
 }

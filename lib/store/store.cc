@@ -16,6 +16,7 @@
 #include "store/blob_dir.h"
 #include "store/checkpointer.h"
 #include "store/statement.h"
+#include "store/store_files.h"
 #include "store/store_schema.h"
 
 namespace rmx::store {
@@ -147,14 +148,20 @@ Status RepairFile(const Stmt& existing, const BlobDir& blobs, const core::WireMo
 
 }  // namespace
 
-Result<std::unique_ptr<Store>> Store::Open(const std::string& path) {
+Result<std::unique_ptr<Store>> Store::Open(const std::string& path, const OpenOptions& options) {
+  // The lock first: nothing of a store another process holds is touched.
+  auto locked = StoreFiles::Lock(path);
+  if (!locked.ok()) return locked.status().Annotate("open store " + path);
+  std::unique_ptr<StoreFiles> files = std::move(locked).value();
   sqlite3* raw = nullptr;
   const int rc = sqlite3_open_v2(path.c_str(), &raw, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | SQLITE_OPEN_NOMUTEX,
                                  nullptr);
   // The handle carries the error message and must be closed even when opening failed.
   std::unique_ptr<sqlite3, int (*)(sqlite3*)> db(raw, sqlite3_close_v2);
+  if (db) sqlite3_commit_hook(db.get(), &StoreFiles::RefuseCommit, files.get());
   Status s = !db ? Status::Io("cannot allocate a SQLite handle") : rc != SQLITE_OK ? SqlError(db.get(), "open")
                                                                                   : PrepareSchema(db.get());
+  if (!s.ok() && s.code() == Code::kIo) s = Status::Io(s.message() + FreeSpaceHint(path));
   if (!s.ok()) return s.Annotate("open store " + path);
   auto root = BlobDir::Open(path + ".blobs");  // only the parent of the two below: it holds no blobs
   if (!root.ok()) return root.status().Annotate("open store " + path);
@@ -164,28 +171,42 @@ Result<std::unique_ptr<Store>> Store::Open(const std::string& path) {
   if (!models.ok()) return models.status().Annotate("open store " + path);
   auto chunks = BlobDir::Open(root->dir() + "/chunks");
   if (!chunks.ok()) return chunks.status().Annotate("open store " + path);
-  // What the sweep cannot remove only takes disk space: the store opens anyway.
-  for (const auto& [dir, used] :
-       {std::pair{&*models, "SELECT checksum FROM models WHERE file_bytes IS NOT NULL"},
-        std::pair{&*chunks, "SELECT digest FROM chunks WHERE file_bytes IS NOT NULL"}})
-    if (Status swept = SweepBlobs(db.get(), *dir, used); !swept.ok())
-      spdlog::warn("store {}: unused blob files left: {}", path, swept.ToString());
-  std::unique_ptr<Store> store(new Store(db.release(), path, std::make_unique<BlobDir>(std::move(models).value()),
-                                         std::make_unique<BlobDir>(std::move(chunks).value())));
+  // The WAL and the shared-memory index exist while a connection is open in WAL mode, under the
+  // same inode until the last one closes: a file of another inode there is not ours.
+  RMX_RETURN_IF_ERROR(files->Watch({path + "-wal", path + "-shm", root->dir(), models->dir(), chunks->dir()})
+                          .Annotate("open store " + path));
+  std::unique_ptr<Store> store(new Store(db.release(), path, std::move(files),
+                                         std::make_unique<BlobDir>(std::move(models).value()),
+                                         std::make_unique<BlobDir>(std::move(chunks).value()), options.peer_quota_bytes));
   // SQLite's default threshold (1000 pages). Without the thread, SQLite checkpoints in COMMIT as before.
   auto checkpointer = Checkpointer::Start(path, store->db_, 1000);
   if (checkpointer.ok()) store->checkpointer_ = std::move(checkpointer).value();
   else spdlog::warn("store {}: checkpoints stay in COMMIT: {}", path, checkpointer.status().ToString());
+  if (!options.defer_integrity_check) RMX_RETURN_IF_ERROR(store->CheckIntegrity().Annotate("open store " + path));
   return store;
 }
 
-Store::Store(sqlite3* db, std::string path, std::unique_ptr<BlobDir> model_files, std::unique_ptr<BlobDir> chunk_files)
-    : db_(db), path_(std::move(path)), model_files_(std::move(model_files)), chunk_files_(std::move(chunk_files)) {}
+Store::Store(sqlite3* db, std::string path, std::unique_ptr<StoreFiles> files, std::unique_ptr<BlobDir> model_files,
+             std::unique_ptr<BlobDir> chunk_files, uint64_t peer_quota)
+    : db_(db),
+      path_(std::move(path)),
+      model_files_(std::move(model_files)),
+      chunk_files_(std::move(chunk_files)),
+      files_(std::move(files)),
+      peer_quota_(peer_quota) {}
 
 Store::~Store() {
+  InterruptCheck();
   checkpointer_.reset();  // first: closing the last connection then checkpoints and removes the WAL
   sqlite3_close_v2(db_);
+  // files_ goes last: its lock outlives every connection to the file.
 }
+
+Status Store::CheckFiles() { return files_->Check(); }
+
+std::optional<std::string> Store::Damage() const { return files_->Damage(); }
+
+uint64_t Store::evictions() const { return evictions_; }
 
 // --- models ---------------------------------------------------------------------------------------
 
@@ -205,6 +226,7 @@ Status Store::PutModel(const core::WireModel& wire, bool own, const std::string&
       return Status::AlreadyExists(id + " is already stored with another checksum");
     }
     Stmt insert(db, kInsertModel);
+    if (!own) received_bytes_.erase(wire.owner);  // counted again from the table when next needed
     return InsertModel(insert, *model_files_, wire, own, status, sync, written);
   }).Annotate("put model");
 }
@@ -215,10 +237,16 @@ Status Store::PutReceivedModels(const std::vector<const core::WireModel*>& wires
   core::MutexLock lock(mu_);
   sqlite3* const db = this->db();
   static const std::string kReceived = "received";
+  std::map<std::string, uint64_t> totals;  // owners' received bytes once the batch and its evictions commit
+  std::vector<std::string> evicted_files;
+  long evicted = 0;
   Status s = WithFiles(db, *model_files_, Durability::kCrashSafe, [&](std::vector<std::string>* written) -> Status {
     // Prepared once for the batch; what one model finds in the table includes the ones before it.
     Stmt existing(db, kExistingModel);
     Stmt insert(db, kInsertModel);
+    totals.clear();
+    evicted_files.clear();
+    evicted = 0;
     for (size_t i = 0; i < wires.size(); i++) {
       const core::WireModel& w = *wires[i];
       RMX_ASSIGN_OR_RETURN(bool found, existing.Reset().Bind(w.owner, w.learner, w.version).Step());
@@ -230,10 +258,27 @@ Status Store::PutReceivedModels(const std::vector<const core::WireModel*>& wires
         continue;
       }
       RMX_RETURN_IF_ERROR(InsertModel(insert, *model_files_, w, false, kReceived, false, written));
+      if (peer_quota_ == 0) continue;
+      if (auto t = totals.find(w.owner); t != totals.end()) {
+        t->second += w.ByteSize();
+      } else if (auto c = received_bytes_.find(w.owner); c != received_bytes_.end()) {
+        totals[w.owner] = c->second + w.ByteSize();
+      } else {  // counted from the table, which holds this model now
+        RMX_ASSIGN_OR_RETURN(totals[w.owner], ReceivedBytesInTable(db, w.owner));
+      }
     }
+    if (peer_quota_ > 0) RMX_RETURN_IF_ERROR(EvictOverQuota(db, wires, &totals, &evicted_files, &evicted));
     return Status::Ok();
   }).Annotate("put " + std::to_string(wires.size()) + " received models");
-  if (!s.ok()) results->assign(wires.size(), s);
+  if (!s.ok()) {  // the committed totals are as they were
+    results->assign(wires.size(), s);
+    return s;
+  }
+  for (const auto& [owner, bytes] : totals) received_bytes_[owner] = bytes;
+  evictions_ += uint64_t(evicted);
+  // A crash before this leaves files no row refers to, which the next integrity check removes.
+  for (const std::string& name : evicted_files)
+    if (Status r = model_files_->Remove(name); !r.ok()) spdlog::warn("store: evicted model's file: {}", r.ToString());
   return s;
 }
 
@@ -303,29 +348,33 @@ std::vector<StoredModel> Store::LatestModels(const std::string& owner) const {
   return OrLog(ReadModels(st, *model_files_), "latest models");
 }
 
-std::vector<StoredModel> Store::LatestModelSummaries(const std::string& owner) const {
+Result<std::vector<StoredModel>> Store::LatestModelSummaries(const std::string& owner) const {
   core::MutexLock lock(mu_);
   sqlite3* const db = this->db();
-  // As LatestModels, without reading the blobs: listing 64 MB models must not load them.
+  // As LatestModels, without reading the blobs: listing 64 MB models must not load them. A payload
+  // file's presence and length are checked (one stat each), so that a version whose payload is lost
+  // is not listed as if it were there.
   Stmt st(db,
           (std::string("SELECT m.owner, m.learner, m.kind, m.version, m.schema, m.checksum, x'', x'', m.own, m.status, "
-                       "m.stored_at_ms, NULL, length(m.meta) + coalesce(m.file_bytes, length(m.payload)) FROM models m ") +
-           kLatestOfEach).c_str());
+                       "m.stored_at_ms, NULL, length(m.meta) + coalesce(m.file_bytes, length(m.payload)), m.file_bytes "
+                       "FROM models m ") + kLatestOfEach).c_str());
   st.Bind(owner);
   std::vector<StoredModel> out;
   for (;;) {
-    auto row = st.Step();
-    if (!row.ok()) {
-      spdlog::error("store: latest model summaries: {}", row.status().ToString());
-      break;
-    }
-    if (!*row) break;
-    auto m = ReadModel(st, nullptr);  // file_bytes is NULL here: no file is read
+    RMX_ASSIGN_OR_RETURN(bool row, st.Step());
+    if (!row) return out;
+    auto m = ReadModel(st, nullptr);  // column 11 is NULL here: no file is read
     if (!m.ok()) continue;
     m->byte_size = uint64_t(st.Int(12));
+    if (!st.IsNull(13) && !model_files_->Holds(m->wire.checksum, uint64_t(st.Int(13)))) {
+      m->corrupt = true;
+      const std::string id = core::ModelId(m->wire.owner, m->wire.learner, m->wire.version);
+      if (reported_corrupt_.insert(id).second)
+        spdlog::error("store: {} is corrupt: its payload file {}/{} is missing or short", id, model_files_->dir(),
+                      m->wire.checksum);
+    }
     out.push_back(std::move(m).value());
   }
-  return out;
 }
 
 std::vector<StoredModel> Store::ModelHistory(const std::string& owner, const std::string& learner) const {
@@ -501,6 +550,7 @@ Result<long> Store::PruneVersions(const std::string& owner, const std::string& l
     return Status::Ok();
   }).Annotate("prune " + owner + "/" + learner);
   if (!s.ok()) return s;
+  received_bytes_.erase(owner);  // it may have held received versions: counted again when next needed
   // A crash before this leaves files no row refers to, which the next Open removes.
   for (const std::string& name : files)
     if (Status r = model_files_->Remove(name); !r.ok())

@@ -6,9 +6,14 @@
 // committed.
 // Every write is one transaction: after SIGKILL at any moment, Open() succeeds and holds exactly what
 // was committed (after a power loss too, but for the last of what peers resend). One mutex: thread-safe.
+// One process at a time: the file is locked while open. Damage is noticed (store_files.h): a file of
+// the store deleted, replaced or cut short, or a failed integrity check, makes every later commit fail
+// ("store damaged: ...") instead of being acknowledged into a file that is gone.
 #pragma once
 
+#include <atomic>
 #include <cstdint>
+#include <map>
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -30,6 +35,7 @@ namespace rmx::store {
 
 class BlobDir;       // blob_dir.h
 class Checkpointer;  // checkpointer.h
+class StoreFiles;    // store_files.h
 
 struct PeerRecord {
   std::string robot_id;
@@ -44,16 +50,43 @@ struct PeerRecord {
 using ContextRecord = core::Memberships;
 using CertaintyRecord = core::CertaintyScore;
 
+struct OpenOptions {
+  // false: Open() runs CheckIntegrity() itself and refuses a store that fails it (what rmxd does:
+  // 5.5 s for a 1.08 GB SQLite file in the page cache, docs/robustness.md). true: the caller runs it,
+  // e.g. on a thread of its own.
+  bool defer_integrity_check = false;
+  // Received models kept per peer (meta + payload bytes of every version); 0 = no limit. See
+  // PutReceivedModels.
+  uint64_t peer_quota_bytes = 0;
+};
+
 class Store : public ModelTable, public DatasetTable, public MetaTable, public MappingTable, public EvidenceTable {
  public:
-  // Opens or creates the database at `path` (its directory must exist). kIo with SQLite's message
-  // when it cannot be opened; kCorrupt when the file is not an rmx store or fails its integrity check;
+  // Opens or creates the database at `path` (its directory must exist) and locks it for this
+  // process. kIo naming the folder when it is missing or not writable, with SQLite's message (and the
+  // free space, when it is low) when the file cannot be opened; kFailedPrecondition when another
+  // process holds it; kCorrupt when the file is not an rmx store or fails its integrity check;
   // kUnsupported when it was written by a newer schema. A refused file is not modified. An accepted
-  // one gets its blob directory "<path>.blobs" (kIo when that cannot be made), from which files that
-  // no committed row refers to (left by a crash mid-write) are removed. A store of an older schema is
-  // upgraded in place; its payloads stay in its rows.
-  static Result<std::unique_ptr<Store>> Open(const std::string& path);
+  // one gets its blob directory "<path>.blobs" (kIo when that cannot be made). A store of an older
+  // schema is upgraded in place (after an integrity check); its payloads stay in its rows.
+  static Result<std::unique_ptr<Store>> Open(const std::string& path, const OpenOptions& options = {});
   ~Store();
+
+  // The full check of an open store: SQLite's integrity check (every page and index entry) on a
+  // connection of its own, then every model payload file's presence and length (a version whose file
+  // is gone is listed as corrupt, not a failure), then the removal of blob files no committed row
+  // refers to (left by a crash mid-write), which only a sound store may do. kCorrupt naming the first
+  // problems when the check fails: the store is then damaged (Damage()). Any thread; Interrupt()
+  // stops it (kIo).
+  Status CheckIntegrity();
+  void InterruptCheck();
+  // Ok while the store's files are those it opened (none deleted, replaced or cut short); else kIo
+  // "store damaged: ..." and the store stays damaged. Cheap (a few stat calls): for a periodic watch.
+  Status CheckFiles();
+  // Why the store is damaged (files or integrity check), or nullopt.
+  std::optional<std::string> Damage() const;
+  // Received model versions deleted to keep a peer within its quota, since Open.
+  uint64_t evictions() const;
   Store(const Store&) = delete;
   Store& operator=(const Store&) = delete;
 
@@ -67,6 +100,9 @@ class Store : public ModelTable, public DatasetTable, public MetaTable, public M
   // Writes received models (own = false, status "received") in ONE transaction, in order: one commit
   // for the batch instead of one per model (same durability as PutModel for a received model). The
   // caller has verified every checksum (core::Open did), so unlike PutModel they are not hashed again.
+  // With a peer quota, an owner whose received versions then hold more bytes than it loses its oldest
+  // ones in the same transaction (those of no learner's latest version first; never one of this
+  // batch; each logged and counted in evictions()).
   // `results` gets one Status per model, as PutModel would return it (Ok, also for an envelope already
   // stored identically; kAlreadyExists for the same version with another checksum); such a model
   // does not stop the others. Returns not Ok when the transaction itself failed: then nothing of the
@@ -93,8 +129,9 @@ class Store : public ModelTable, public DatasetTable, public MetaTable, public M
   Result<long> PruneVersions(const std::string& owner, const std::string& learner, long keep) override;
   // The latest version of every (owner, learner); owner "" = all owners.
   std::vector<StoredModel> LatestModels(const std::string& owner = "") const override;
-  // The same rows with empty meta and payload (byte_size still set): cheap for listing.
-  std::vector<StoredModel> LatestModelSummaries(const std::string& owner = "") const override;
+  // The same rows with empty meta and payload (byte_size still set): cheap for listing. A row whose
+  // payload file is missing or short is listed with `corrupt` set (logged once per version).
+  Result<std::vector<StoredModel>> LatestModelSummaries(const std::string& owner = "") const override;
   // Every stored version of (owner, learner), oldest first.
   std::vector<StoredModel> ModelHistory(const std::string& owner, const std::string& learner) const override;
 
@@ -172,7 +209,16 @@ class Store : public ModelTable, public DatasetTable, public MetaTable, public M
   const std::string& path() const { return path_; }
 
  private:
-  Store(sqlite3* db, std::string path, std::unique_ptr<BlobDir> model_files, std::unique_ptr<BlobDir> chunk_files);
+  Store(sqlite3* db, std::string path, std::unique_ptr<StoreFiles> files, std::unique_ptr<BlobDir> model_files,
+        std::unique_ptr<BlobDir> chunk_files, uint64_t peer_quota);
+  // In PutReceivedModels' transaction: deletes the oldest received versions of each owner in `owners`
+  // that is over the quota, except those of `batch`; their files are added to `files`. `totals` gets
+  // each owner's bytes after it.
+  Status EvictOverQuota(sqlite3* db, const std::vector<const core::WireModel*>& batch,
+                        std::map<std::string, uint64_t>* totals, std::vector<std::string>* files, long* evicted)
+      RMX_REQUIRES(mu_);
+  // The meta + payload bytes of every received version of `owner` in the table.
+  static Result<uint64_t> ReceivedBytesInTable(sqlite3* db, const std::string& owner);
   // The one connection (SQLITE_OPEN_NOMUTEX: not thread-safe): every statement runs under mu_, so the
   // methods reach it only through db(), which the thread-safety analysis checks.
   sqlite3* db() const RMX_REQUIRES(mu_) { return db_; }
@@ -180,8 +226,15 @@ class Store : public ModelTable, public DatasetTable, public MetaTable, public M
   std::string path_;
   std::unique_ptr<BlobDir> model_files_;  // payloads of large models, "<path>.blobs/models"
   std::unique_ptr<BlobDir> chunk_files_;  // large chunks, "<path>.blobs/chunks"
+  std::unique_ptr<StoreFiles> files_;  // the lock and the watch; thread-safe on its own
   mutable core::Mutex mu_;  // guards every use of db_ and the two blob directories' files of one transaction
   std::unique_ptr<Checkpointer> checkpointer_;  // copies the WAL into the file off the writing thread
+  const uint64_t peer_quota_;
+  std::map<std::string, uint64_t> received_bytes_ RMX_GUARDED_BY(mu_);  // per owner, as committed
+  std::atomic<uint64_t> evictions_{0};
+  mutable std::set<std::string> reported_corrupt_ RMX_GUARDED_BY(mu_);  // versions whose lost file was logged
+  core::Mutex check_mu_;  // guards check_db_: the integrity check's connection while it runs
+  sqlite3* check_db_ RMX_GUARDED_BY(check_mu_) = nullptr;
 };
 
 }  // namespace rmx::store

@@ -63,24 +63,17 @@ constexpr Table kTables[] = {{"models", 1},   {"dataset_features", 1}, {"dataset
                              {"mappings", 1}, {"meta", 1},             {"contexts", 1},      {"certainties", 2},
                              {"chunks", 3}};
 
-// Rejects files that are not SQLite, are damaged, or belong to another application. Reads only, so
-// a file that is refused is left exactly as it was. Returns the file's schema version, 0 when the
-// database is still empty.
+// Rejects files that are not SQLite or belong to another application. Reads only, so a file that is
+// refused is left exactly as it was. Returns the file's schema version, 0 when the database is still
+// empty. The full integrity check is IntegrityProblems(), run by the store once it is open (or here,
+// before a migration writes to the file).
 Result<int64_t> CheckExisting(sqlite3* db) {
-  {
-    Stmt st(db, "PRAGMA quick_check");
-    std::string problems;
-    for (;;) {
-      auto row = st.Step();
-      if (!row.ok()) return SqlError(db, "integrity check");  // a file that is not SQLite fails here
-      if (!*row) break;
-      if (st.Text(0) != "ok") problems += (problems.empty() ? "" : "; ") + st.Text(0);
-    }
-    if (!problems.empty()) return Status::Corrupt("integrity check failed: " + problems);
-  }
   RMX_ASSIGN_OR_RETURN(int64_t app_id, PragmaInt(db, "PRAGMA application_id"));
   RMX_ASSIGN_OR_RETURN(int64_t version, PragmaInt(db, "PRAGMA user_version"));
-  RMX_ASSIGN_OR_RETURN(int64_t objects, PragmaInt(db, "SELECT count(*) FROM sqlite_master"));
+  // Reads the schema: a file that is not SQLite fails here (SQLITE_NOTADB).
+  auto objects_or = PragmaInt(db, "SELECT count(*) FROM sqlite_master");
+  if (!objects_or.ok()) return SqlError(db, "read the schema");
+  const int64_t objects = *objects_or;
   if (app_id == 0 && version == 0 && objects == 0) return 0;
   if (app_id != kApplicationId) return Status::Corrupt("not an rmx store (a SQLite database of another application)");
   if (version > kSchemaVersion)
@@ -96,13 +89,37 @@ Result<int64_t> CheckExisting(sqlite3* db) {
   return version;
 }
 
-// Checks the file, then sets the per-connection pragmas and creates the schema in an empty file.
 }  // namespace
+
+Result<std::vector<std::string>> IntegrityProblems(sqlite3* db) {
+  // At most 20 problems: a badly damaged file lists thousands, and the first ones say enough.
+  Stmt st(db, "PRAGMA integrity_check(20)");
+  std::vector<std::string> problems;
+  for (;;) {
+    auto row = st.Step();
+    if (!row.ok()) return SqlError(db, "integrity check");  // a file that is not SQLite fails here
+    if (!*row) break;
+    if (st.Text(0) != "ok") problems.push_back(st.Text(0));
+  }
+  return problems;
+}
+
+std::string IntegrityMessage(const std::vector<std::string>& problems) {
+  std::string m = "integrity check failed (" + std::to_string(problems.size()) + (problems.size() >= 20 ? "+" : "") +
+                  " problems): ";
+  for (size_t i = 0; i < problems.size() && i < 3; i++) m += (i ? "; " : "") + problems[i];
+  return m;
+}
 
 Status PrepareSchema(sqlite3* db) {
   sqlite3_extended_result_codes(db, 1);
   sqlite3_busy_timeout(db, kBusyTimeoutMs);
   RMX_ASSIGN_OR_RETURN(int64_t version, CheckExisting(db));
+  // A migration (and the switch to WAL before it) writes to the file: never to a damaged one.
+  if (version > 0 && version < kSchemaVersion) {
+    RMX_ASSIGN_OR_RETURN(std::vector<std::string> problems, IntegrityProblems(db));
+    if (!problems.empty()) return Status::Corrupt(IntegrityMessage(problems));
+  }
   // A fresh file gets 16 KiB pages (SQLite's default is 4 KiB): a model's payload is a chain of
   // overflow pages, each written to the WAL and again at the checkpoint, so 4x fewer pages made a
   // received model's commit about 2x faster (docs/performance.md, run 4), while a small row still

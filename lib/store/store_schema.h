@@ -20,10 +20,16 @@ namespace rmx::store {
 // of into SQLite, where WAL and checkpoint write every byte twice and read it back once.
 inline constexpr uint64_t kFilePayloadBytes = 32 * 1024;
 
-// Checks the file, then sets the per-connection pragmas and creates (or upgrades) the schema.
-// kCorrupt for a file that is not an rmx store or fails its integrity check, kUnsupported for a newer
-// schema; a refused file is not modified.
+// Checks the file is an rmx store, then sets the per-connection pragmas and creates (or upgrades) the
+// schema. kCorrupt for a file that is not an rmx store (or, when it must be upgraded, fails its
+// integrity check), kUnsupported for a newer schema; a refused file is not modified.
 Status PrepareSchema(sqlite3* db);
+
+// SQLite's full integrity check (every page, every index entry against its row): the problems found,
+// at most 20; none when the file is sound. kCorrupt / kIo when the check cannot run.
+Result<std::vector<std::string>> IntegrityProblems(sqlite3* db);
+// "integrity check failed (N problems): <the first three>".
+std::string IntegrityMessage(const std::vector<std::string>& problems);
 
 // Removes what no committed row refers to in `blobs`; `used_sql` selects the names rows refer to.
 Status SweepBlobs(sqlite3* db, const BlobDir& blobs, const char* used_sql);

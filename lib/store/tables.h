@@ -23,6 +23,7 @@ struct StoredModel {
   int64_t stored_at_ms = 0; // wall clock when committed
   std::string status;       // "own", "received", "adopted", "refused: <reason>", "unverified", ...
   uint64_t byte_size = 0;   // meta + payload bytes (also filled when they were not read)
+  bool corrupt = false;     // listed although its payload file is missing or short (summaries only)
 };
 
 class ModelTable {
@@ -39,7 +40,7 @@ class ModelTable {
                                                   uint64_t version) const = 0;
   virtual Result<long> PruneVersions(const std::string& owner, const std::string& learner, long keep) = 0;
   virtual std::vector<StoredModel> LatestModels(const std::string& owner) const = 0;
-  virtual std::vector<StoredModel> LatestModelSummaries(const std::string& owner) const = 0;
+  virtual Result<std::vector<StoredModel>> LatestModelSummaries(const std::string& owner) const = 0;
   virtual std::vector<StoredModel> ModelHistory(const std::string& owner, const std::string& learner) const = 0;
 };
 

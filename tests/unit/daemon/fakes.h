@@ -6,6 +6,7 @@
 #include <map>
 #include <mutex>
 #include <optional>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -64,9 +65,14 @@ class Models : public store::ModelTable {
       if ((owner.empty() || key.first == owner) && !versions.empty()) out.push_back(versions.rbegin()->second);
     return out;
   }
-  std::vector<store::StoredModel> LatestModelSummaries(const std::string& owner) const override {
-    return LatestModels(owner);
+  Result<std::vector<store::StoredModel>> LatestModelSummaries(const std::string& owner) const override {
+    if (!summaries_status.ok()) return summaries_status;
+    auto out = LatestModels(owner);
+    for (auto& m : out) m.corrupt = lost.count({m.wire.owner, m.wire.learner}) > 0;
+    return out;
   }
+  Status summaries_status = Status::Ok();                // what LatestModelSummaries returns when not ok
+  std::set<std::pair<std::string, std::string>> lost;    // (owner, learner) whose summaries say corrupt
   std::vector<store::StoredModel> ModelHistory(const std::string& o, const std::string& l) const override {
     std::vector<store::StoredModel> out;
     if (auto it = rows_.find({o, l}); it != rows_.end())

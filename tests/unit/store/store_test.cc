@@ -25,104 +25,13 @@
 #include <vector>
 
 #include "core/checksum.h"
+#include "unit/store/store_test_util.h"
 
 namespace rmx::store {
 namespace {
 
-namespace fs = std::filesystem;
 using namespace std::chrono_literals;
-
-core::Bytes Pattern(size_t size, uint64_t seed) {
-  core::Bytes b(size);
-  std::mt19937_64 rng(seed);
-  for (auto& byte : b) byte = uint8_t(rng());
-  return b;
-}
-
-core::WireModel MakeWire(const std::string& owner, const std::string& learner, uint64_t version,
-                         core::Bytes payload = {1, 2, 3}) {
-  core::Model m;
-  m.owner = owner;
-  m.learner = learner;
-  m.kind = "property";
-  m.version = version;
-  m.schema = 2;
-  m.feature_space = {"r", "g", "b"};
-  m.provenance.chain_depth = 1;
-  m.provenance.notes["labelled_by"] = "alice";
-  m.payload = std::move(payload);
-  return core::Seal(m);
-}
-
-void ExpectSameWire(const core::WireModel& a, const core::WireModel& b) {
-  EXPECT_EQ(a.owner, b.owner);
-  EXPECT_EQ(a.learner, b.learner);
-  EXPECT_EQ(a.kind, b.kind);
-  EXPECT_EQ(a.version, b.version);
-  EXPECT_EQ(a.schema, b.schema);
-  EXPECT_EQ(a.checksum, b.checksum);
-  EXPECT_TRUE(a.meta == b.meta);
-  EXPECT_TRUE(a.payload == b.payload);
-}
-
-std::string Ids(const std::vector<StoredModel>& models) {
-  std::string out;
-  for (const auto& m : models) out += (out.empty() ? "" : " ") + core::ModelId(m.wire.owner, m.wire.learner, m.wire.version);
-  return out;
-}
-
-bool SameBits(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
-  return a.rows() == b.rows() && a.cols() == b.cols() &&
-         std::memcmp(a.data(), b.data(), size_t(a.size()) * sizeof(double)) == 0;
-}
-
-std::string ReadFile(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  return std::string(std::istreambuf_iterator<char>(in), {});
-}
-
-void WriteFile(const std::string& path, const std::string& bytes) {
-  std::ofstream(path, std::ios::binary) << bytes;
-}
-
-// Runs SQL on a database file directly, bypassing Store, to build foreign or altered files.
-// Returns the first column of the last row ("" when none), or "error: ...".
-std::string RawSql(const std::string& path, const std::string& sql) {
-  sqlite3* db = nullptr;
-  std::string last;
-  if (sqlite3_open(path.c_str(), &db) != SQLITE_OK) last = std::string("error: ") + sqlite3_errmsg(db);
-  char* err = nullptr;
-  auto cb = [](void* out, int n, char** values, char**) {
-    *static_cast<std::string*>(out) = n > 0 && values[0] ? values[0] : "";
-    return 0;
-  };
-  if (last.empty() && sqlite3_exec(db, sql.c_str(), cb, &last, &err) != SQLITE_OK) last = std::string("error: ") + err;
-  sqlite3_free(err);
-  sqlite3_close(db);
-  return last;
-}
-
-class StoreTest : public ::testing::Test {
- protected:
-  void SetUp() override {
-    std::string tmpl = ::testing::TempDir() + "rmx_store_XXXXXX";
-    ASSERT_NE(mkdtemp(tmpl.data()), nullptr) << std::strerror(errno);
-    dir_ = tmpl;
-  }
-  void TearDown() override {
-    std::error_code ec;
-    fs::permissions(dir_, fs::perms::owner_all, ec);
-    fs::remove_all(dir_, ec);
-  }
-  std::string Path(const std::string& name = "store.db") const { return dir_ + "/" + name; }
-  std::unique_ptr<Store> OpenOrDie(const std::string& path) {
-    auto s = Store::Open(path);
-    EXPECT_TRUE(s.ok()) << s.status().ToString();
-    return s.ok() ? std::move(s).value() : nullptr;
-  }
-
-  std::string dir_;
-};
+using namespace test;
 
 // --- models -------------------------------------------------------------------------------------
 
@@ -271,7 +180,7 @@ TEST_F(StoreTest, PutReceivedModelsThatFailsAsATransactionStoresNothingOfTheBatc
   ASSERT_FALSE(s.ok());
   ASSERT_EQ(results.size(), 4u);
   for (const auto& r : results) EXPECT_EQ(r.code(), s.code()) << r.ToString();
-  EXPECT_TRUE(store->LatestModelSummaries("robot-b").empty());
+  EXPECT_TRUE(store->LatestModelSummaries("robot-b").value().empty());
   // The store is still usable afterwards.
   ASSERT_TRUE(store->PutReceivedModels(Ptrs({batch[0]}), &results).ok());
   EXPECT_EQ(store->MaxVersion("robot-b", "color"), 1u);
@@ -362,7 +271,7 @@ TEST_F(StoreTest, LatestModelSummariesAreTheLatestRowsWithoutBlobs) {
   const core::WireModel w = MakeWire("a", "x", 2);
   ASSERT_TRUE(store->PutModel(MakeWire("a", "x", 1), true, "own").ok());
   ASSERT_TRUE(store->PutModel(w, true, "own").ok());
-  const auto rows = store->LatestModelSummaries();
+  const auto rows = store->LatestModelSummaries().value();
   EXPECT_EQ(Ids(rows), "a/x@2");
   ASSERT_EQ(rows.size(), 1u);
   EXPECT_TRUE(rows[0].wire.payload.empty());
@@ -402,7 +311,7 @@ TEST_F(StoreTest, LargePayloadsLiveInBlobFilesAndSmallOnesInTheRow) {
   }
   EXPECT_EQ(Ids(store->LatestModels()), "robot-a/color@2 robot-b/color@1");
   EXPECT_EQ(store->LatestModels()[1].wire.payload.size(), received.payload.size());
-  const auto rows = store->LatestModelSummaries();
+  const auto rows = store->LatestModelSummaries().value();
   ASSERT_EQ(rows.size(), 2u);
   EXPECT_TRUE(rows[1].wire.payload.empty());
   EXPECT_EQ(rows[1].byte_size, received.ByteSize());
@@ -426,7 +335,7 @@ TEST_F(StoreTest, AMissingPayloadFileIsCorruptHidesNoOtherModelAndACopyReceivedA
   EXPECT_NE(got.status().message().find("missing"), std::string::npos) << got.status().ToString();
   EXPECT_EQ(store->LatestModel(a.owner, a.learner).status().code(), Code::kCorrupt);
   EXPECT_EQ(Ids(store->LatestModels()), "robot-b/shape@1");  // the other one is still listed
-  EXPECT_EQ(Ids(store->LatestModelSummaries()), "robot-b/color@1 robot-b/shape@1");
+  EXPECT_EQ(Ids(store->LatestModelSummaries().value()), "robot-b/color@1 robot-b/shape@1");
   WriteFile(Path() + ".blobs/models/" + b.checksum, "short");
   EXPECT_EQ(store->GetModel(b.owner, b.learner, b.version).status().code(), Code::kCorrupt);
   // The peers send them again (rmxd republishes on start): both are whole once more.
@@ -512,7 +421,7 @@ TEST_F(StoreTest, VersionTwoStoreGainsTheFileColumnAndReadsThePayloadsInItsRows)
   auto got = store->GetModel(big.owner, big.learner, big.version);
   ASSERT_TRUE(got.ok()) << got.status().ToString();
   ExpectSameWire(got->wire, big);
-  EXPECT_EQ(store->LatestModelSummaries().at(0).byte_size, big.ByteSize());
+  EXPECT_EQ(store->LatestModelSummaries().value().at(0).byte_size, big.ByteSize());
   EXPECT_EQ(RawSql(Path(), "PRAGMA user_version"), "3");
   // New large models of the same store go to files.
   const auto next = MakeWire("robot-b", "color", 2, Pattern(200000, 5));
