@@ -19,6 +19,8 @@ constexpr size_t kIntakeBatchModels = 64;
 constexpr size_t kIntakeBatchBytes = size_t(32) << 20;
 // Received memberships (certainties) per store transaction, at most.
 constexpr size_t kCommitBatch = 256;
+// How soon a store file deleted, replaced or cut short is noticed when no commit comes first.
+constexpr std::chrono::milliseconds kStoreWatchPeriod{1000};
 
 int64_t NowMs() {
   return std::chrono::duration_cast<std::chrono::milliseconds>(std::chrono::system_clock::now().time_since_epoch())
@@ -52,7 +54,10 @@ Result<std::unique_ptr<Daemon>> Daemon::Create(const core::Config& config) {
   learn::Registry registry;
   learn::RegisterBuiltinKinds(registry);
   RMX_RETURN_IF_ERROR(CheckLearners(config, registry));
-  RMX_ASSIGN_OR_RETURN(std::unique_ptr<store::Store> store, store::Store::Open(config.store));
+  // The full integrity check runs in Open: a damaged store is refused before anything is served.
+  store::OpenOptions so;
+  so.peer_quota_bytes = config.limits.peer_store_bytes;
+  RMX_ASSIGN_OR_RETURN(std::unique_ptr<store::Store> store, store::Store::Open(config.store, so));
   RMX_ASSIGN_OR_RETURN(std::unique_ptr<Security> security, Security::Create(config, store.get()));
   std::unique_ptr<Daemon> d(new Daemon(config, std::move(store), std::move(security)));
   // Sensor-domain learners first: the others are fed their scores.
@@ -80,6 +85,7 @@ Daemon::Daemon(core::Config config, std::unique_ptr<store::Store> store, std::un
       incarnation_(uint64_t(NowMs())) {
   learn::RegisterBuiltinKinds(registry_);
   host_.set_keep_versions(config_.keep_versions);
+  intake_.set_peer_quota(config_.limits.peer_store_bytes);
   learn_ = std::make_unique<Executor>("learn");
   control_ = std::make_unique<Executor>("control", Executor::Mode::kHeld);  // released by Start()
   evidence_in_ = std::make_unique<EvidenceIntake>(
@@ -160,6 +166,7 @@ Status Daemon::Start() {
     }
     RunSources();
   });
+  store_watch_ = std::make_unique<StoreWatch>(store_.get(), &stats_, kStoreWatchPeriod);
   control_->Release();
   return Status::Ok();
 }
@@ -176,6 +183,7 @@ void Daemon::Shutdown() {
     if (!s.ok()) spdlog::warn("leave: {}", s.ToString());
     bus_.reset();
   }
+  store_watch_.reset();
   store_.reset();
   spdlog::info("robot {} shut down", config_.robot_id);
 }
@@ -293,6 +301,7 @@ void Daemon::OfferLatest(const std::string& peer, const std::string& kind) {
 CommandServer::Reply Daemon::StatsReply() const {
   Json counters = Json::object();
   for (const auto& [k, v] : stats_.Snapshot()) counters[k] = v;
+  if (const uint64_t evicted = store_->evictions()) counters["models_evicted"] = evicted;
   Json learners = Json::array();
   for (const auto& [name, st] : views_.Stats()) {  // a copy: the learn executor may be training
     Json figures = Json::object();
@@ -308,6 +317,7 @@ CommandServer::Reply Daemon::StatsReply() const {
   for (const auto& p : peers_.List()) alive += p.alive;
   const double uptime = std::chrono::duration<double>(std::chrono::steady_clock::now() - started_).count();
   return core::ToCbor({{"robot_id", config_.robot_id}, {"uptime_s", uptime}, {"store", config_.store},
+                       {"store_damage", store_->Damage().value_or("")},
                        {"dds_config", bus_ ? bus_->config_source() : ""}, {"domain", config_.domain},
                        {"peers_alive", alive}, {"counters", counters}, {"learners", learners},
                        {"last_membership_taken_mono_us", evidence_in_->last_membership_taken_us()},

@@ -31,6 +31,7 @@
 #include "security.h"
 #include "stats.h"
 #include "store/store.h"
+#include "store_watch.h"
 #include "transfer.h"
 
 namespace rmx::daemon {
@@ -95,6 +96,7 @@ class Daemon : public net::BusHandler {
   std::unique_ptr<Transfer> transfer_;  // chunked transfer (transfer.h); created before bus_
   std::unique_ptr<net::Bus> bus_;
   std::unique_ptr<Negotiator> negotiator_;  // control executor
+  std::unique_ptr<StoreWatch> store_watch_;  // from Start() until Shutdown()
   std::unique_ptr<CommandServer> commands_;
   const std::chrono::steady_clock::time_point started_ = std::chrono::steady_clock::now();
   uint64_t incarnation_ = 0;

@@ -31,6 +31,9 @@ IntakeOutcome ModelIntake::Drop(const core::WireModel& wire, const std::string& 
 
 std::optional<IntakeOutcome> ModelIntake::Check(core::WireModel& wire, Kept& kept, core::Model* out) {
   if (wire.owner == robot_id_) return Drop(wire, "own_robot_id", "a peer publishes under our robot id");
+  if (peer_quota_ > 0 && wire.ByteSize() > peer_quota_)
+    return Drop(wire, "quota", std::to_string(wire.ByteSize()) + " bytes, more than the per-peer store quota (limits.peer_store_bytes = " +
+                                   std::to_string(peer_quota_) + ")");
   // Signature and revocation first: nothing of an unverified model is decoded.
   if (std::string detail, reason = verifier_->CheckModel(wire, &detail); !reason.empty())
     return Drop(wire, reason, detail);

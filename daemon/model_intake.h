@@ -43,6 +43,9 @@ class ModelIntake {
   // back (each wire is as it came once this returns). `received` gets the decoded models that were
   // stored, when keep_opened.
   std::vector<IntakeOutcome> Take(std::vector<core::WireModel>& batch, std::vector<core::Model>* received);
+  // A model larger than this on its own (meta + payload) is dropped as "quota": it would not fit in
+  // its owner's store quota (config limits.peer_store_bytes) however much else were evicted. 0 = none.
+  void set_peer_quota(uint64_t bytes) { peer_quota_ = bytes; }
 
  private:
   // What a batch already keeps per (owner, learner): its highest version and that one's checksum, so
@@ -58,6 +61,7 @@ class ModelIntake {
   const learn::Registry* registry_;
   Stats* stats_;
   const bool keep_opened_;
+  uint64_t peer_quota_ = 0;
 };
 
 }  // namespace rmx::daemon

@@ -30,9 +30,13 @@ Result<core::Dataset> DatasetArg(const Json& a) {
 }
 
 Json ModelRow(const store::StoredModel& m) {
-  return {{"owner", m.wire.owner}, {"learner", m.wire.learner}, {"kind", m.wire.kind}, {"version", m.wire.version},
-          {"schema", m.wire.schema}, {"bytes", m.byte_size}, {"checksum", m.wire.checksum},
-          {"status", m.status}, {"own", m.own}, {"stored_at_ms", m.stored_at_ms}};
+  Json row = {{"owner", m.wire.owner}, {"learner", m.wire.learner}, {"kind", m.wire.kind}, {"version", m.wire.version},
+              {"schema", m.wire.schema}, {"bytes", m.byte_size}, {"checksum", m.wire.checksum},
+              {"status", m.status}, {"own", m.own}, {"stored_at_ms", m.stored_at_ms}};
+  // Listed, not hidden, so that an operator sees what was lost (a peer's copy received again mends it).
+  if (m.corrupt) row["status"] = "corrupt: payload file missing or short (was " + m.status + ")";
+  row["corrupt"] = m.corrupt;
+  return row;
 }
 
 Json MappingJson(const core::Mapping& m) {

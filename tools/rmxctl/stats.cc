@@ -15,6 +15,9 @@ Verb AddStats(CLI::App& app, Ctl& ctl) {
     std::cout << "robot " << s["robot_id"].get<std::string>() << ", up " << Fmt(s["uptime_s"], 1) << " s, DDS domain "
               << s["domain"] << " (" << s["dds_config"].get<std::string>() << "), store " << s["store"].get<std::string>()
               << ", " << s["peers_alive"] << " peer(s) alive\n";
+    // An older daemon does not send it.
+    if (const std::string damage = s.value("store_damage", ""); !damage.empty())
+      std::cout << "STORE DAMAGED: " << damage << " (nothing more is stored; see docs/operator-guide.md)\n";
     std::vector<std::vector<std::string>> rows;
     for (const auto& [k, val] : s["counters"].items()) rows.push_back({k, std::to_string(val.get<uint64_t>())});
     PrintTable({"COUNTER", "VALUE"}, rows);

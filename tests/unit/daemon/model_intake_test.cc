@@ -101,6 +101,22 @@ TEST_F(ModelIntakeTest, AFailedCommitDropsEveryModelOfTheBatchAsStore) {
   EXPECT_EQ(stats_.Get("models_received"), 0u);
 }
 
+// Issue 22, repro 7: a model larger than the whole per-peer quota is refused before it is stored.
+TEST_F(ModelIntakeTest, AModelLargerThanThePeerQuotaIsDroppedAsQuota) {
+  const core::WireModel small = Toy("peer", "a", 1);
+  ModelIntake intake = Intake();
+  intake.set_peer_quota(small.ByteSize());  // exactly this one fits
+  core::WireModel big = Toy("peer", "b", 1);
+  big.meta.resize(small.meta.size() + 1);  // one byte more (dropped before its checksum is checked)
+  std::vector<core::WireModel> batch = {small, big};
+  auto out = intake.Take(batch, nullptr);
+  EXPECT_EQ(Results(out), (std::vector<R>{R::kReceived, R::kDropped}));
+  EXPECT_EQ(out[1].reason, "quota");
+  EXPECT_NE(out[1].detail.find("limits.peer_store_bytes"), std::string::npos) << out[1].detail;
+  EXPECT_EQ(stats_.Get("models_dropped/quota"), 1u);
+  EXPECT_EQ(models_.MaxVersion("peer", "b"), 0u);
+}
+
 TEST_F(ModelIntakeTest, ALoneModelTakesTheSamePathAndWithoutMergingNothingIsHandedBack) {
   std::vector<core::WireModel> one = {Toy("peer", "big", 1)};
   std::vector<core::Model> received;

@@ -61,6 +61,23 @@ TEST_F(StoreVerbsTest, ShowReadsAModelByLearnerOwnerAndVersionWithItsProvenanceA
   EXPECT_EQ(replies_.back().code, 2);
 }
 
+// Issue 22, repros 2 and 3: a store SQLite could not read was listed as "(none)", and a model whose
+// payload file was gone was listed as if it were whole.
+TEST_F(StoreVerbsTest, ModelsSaysWhichModelsAreCorruptAndFailsWhenTheStoreCannotBeRead) {
+  Stored("me", "c", 1);
+  Stored("peer", "d", 2);
+  models_.lost.insert({"peer", "d"});
+  const Json rows = Call("models")["models"];
+  ASSERT_EQ(rows.size(), 2u);
+  EXPECT_EQ(rows[0]["corrupt"], false);
+  EXPECT_EQ(rows[0]["status"], "own");
+  EXPECT_EQ(rows[1]["corrupt"], true);
+  EXPECT_TRUE(test::Contains(rows[1]["status"].get<std::string>(), "corrupt: payload file missing")) << rows[1];
+  models_.summaries_status = Status::Corrupt("database disk image is malformed");
+  EXPECT_TRUE(test::Contains(Call("models").get<std::string>(), "malformed"));
+  EXPECT_NE(replies_.back().code, 0);
+}
+
 TEST_F(StoreVerbsTest, ModelsPeersAndMappingsListWhatIsHeld) {
   Stored("me", "c", 1);
   Stored("peer", "d", 2);
