@@ -57,6 +57,8 @@ Status MeasureSize(const BenchOptions& o, tools::Team& team, const Size& sz, int
                    Figures& f) {
   const std::string robot = std::string("bench-b-") + sz.name;
   core::Json cfg = {{"robot_id", robot}, {"merge", {{"policy", "off"}}}, {"log_level", "warn"}};
+  // Whole models up to 128 MB: above rmxd's default limits.model_sample_bytes (64 MiB).
+  cfg["limits"] = {{"model_sample_bytes", std::max<uint64_t>(uint64_t(64) << 20, sz.bytes + (1 << 20))}};
   if (!o.dds_config.empty()) cfg["dds_config"] = o.dds_config;
   RMX_RETURN_IF_ERROR(team.Start(cfg));
   GrpcServers grpc;
