@@ -44,6 +44,15 @@ void Daemon::OnPeerGone(const std::string& robot_id, bool clean) {
 }
 
 void Daemon::OnModel(core::WireModel&& m) {
+  // Refused before it queues (and freed here). The DDS reader has already allocated it: bounding that
+  // is left (issue 22).
+  if (m.ByteSize() > config_.limits.model_sample_bytes) {
+    stats_.Inc("models_dropped");
+    stats_.Inc("models_dropped/too_large");
+    spdlog::warn("dropped {} ({} bytes): larger than limits.model_sample_bytes ({}) for a model sent whole",
+                 core::ModelId(m.owner, m.learner, m.version), m.ByteSize(), config_.limits.model_sample_bytes);
+    return;
+  }
   if (models_in_->Push(std::move(m))) return;
   stats_.Inc("models_dropped");
   stats_.Inc("models_dropped/shutting_down");
