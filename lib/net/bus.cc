@@ -25,6 +25,8 @@ struct Bus::Impl {
   Reader<ManifestMsg> manifest_r;
   Reader<ChunkRequestMsg> chunk_request_r;
   Reader<ChunkMsg> chunk_r;
+  Writer<SharedChunkMsg> shared_chunk_w;
+  Reader<SharedChunkMsg> shared_chunk_r;
   Writer<RevocationMsg> revocation_w;
   Reader<RevocationMsg> revocation_r;
   std::string model_writer_error;  // why there is no model writer (model_writer_optional)
@@ -89,14 +91,24 @@ Status Bus::Impl::Create(const BusOptions& o) {
   RMX_ASSIGN_OR_RETURN(manifest_r, Reader<ManifestMsg>::Create(pp, reader_qos(ModelQos())));
   RMX_ASSIGN_OR_RETURN(chunk_request_r, Reader<ChunkRequestMsg>::Create(pp, reader_qos(MappingQos())));
   RMX_ASSIGN_OR_RETURN(chunk_r, Reader<ChunkMsg>::Create(pp, reader_qos(ChunkQos())));
+  if (o.shared_chunks) {
+    if (auto w = Writer<SharedChunkMsg>::Create(pp, ChunkQos()); w.ok()) {
+      shared_chunk_w = std::move(w).value();
+    } else if (!o.model_writer_optional) {
+      return w.status();
+    }
+    RMX_ASSIGN_OR_RETURN(shared_chunk_r, Reader<SharedChunkMsg>::Create(pp, reader_qos(ChunkQos())));
+  }
 
   RMX_ASSIGN_OR_RETURN(waitset, Checked(dds_create_waitset(pp), "create waitset"));
   RMX_ASSIGN_OR_RETURN(stop, Checked(dds_create_guardcondition(pp), "create guard condition"));
   RMX_RETURN_IF_ERROR(DdsStatus(dds_waitset_attach(waitset, stop, 0), "attach guard"));
   const dds_entity_t readers[] = {announce_r.get(), model_r.get(), membership_r.get(), certainty_r.get(),
                                   label_r.get(), mapping_r.get(), command_r.get(),
-                                  manifest_r.get(), chunk_request_r.get(), chunk_r.get(), revocation_r.get()};
+                                  manifest_r.get(), chunk_request_r.get(), chunk_r.get(), revocation_r.get(),
+                                  shared_chunk_r.get()};
   for (dds_entity_t rd : readers) {
+    if (!rd) continue;  // an endpoint this bus does without
     RMX_ASSIGN_OR_RETURN(dds_entity_t cond, Checked(dds_create_readcondition(rd, DDS_ANY_STATE), "read condition"));
     RMX_RETURN_IF_ERROR(DdsStatus(dds_waitset_attach(waitset, cond, rd), "attach read condition"));
   }
@@ -135,6 +147,10 @@ void Bus::Impl::Run() {
         chunk_request_r.TakeAll([&](ChunkRequestMsg&& m, const dds_sample_info_t&) { handler->OnChunkRequest(std::move(m)); });
       } else if (rd == chunk_r.get()) {
         chunk_r.TakeAll([&](ChunkMsg&& m, const dds_sample_info_t&) { handler->OnChunk(std::move(m)); });
+      } else if (rd == shared_chunk_r.get()) {
+        shared_chunk_r.TakeAll([&](SharedChunkMsg&& m, const dds_sample_info_t&) {
+          handler->OnChunk(ChunkMsg{"", std::move(m.digest), std::move(m.data)});
+        });
       } else if (rd == revocation_r.get()) {
         revocation_r.TakeAll([&](RevocationMsg&& m, const dds_sample_info_t&) { handler->OnRevocation(std::move(m)); });
       }
@@ -206,6 +222,24 @@ Status Bus::SendChunk(const ChunkMsg& m) {
   if (!impl_->chunk_w.get()) return Status::FailedPrecondition("no chunk writer: " + impl_->model_writer_error);
   RMX_RETURN_IF_ERROR(impl_->chunk_w.Write(m));
   return impl_->chunk_w.Unregister(m);
+}
+
+Status Bus::ShareChunk(const std::string& digest, const uint8_t* data, size_t size) {
+  if (!impl_->shared_chunk_w.get())
+    return Status::FailedPrecondition("no shared chunk writer" +
+                                      (impl_->model_writer_error.empty() ? "" : ": " + impl_->model_writer_error));
+  rmx_SharedChunk s{};
+  s.digest = const_cast<char*>(digest.c_str());
+  s.data._buffer = const_cast<uint8_t*>(data);
+  s.data._length = s.data._maximum = uint32_t(size);
+  s.data._release = false;
+  RMX_RETURN_IF_ERROR(DdsStatus(dds_write(impl_->shared_chunk_w.get(), &s), "write rmx/SharedChunk"));
+  return DdsStatus(dds_unregister_instance(impl_->shared_chunk_w.get(), &s), "unregister rmx/SharedChunk");
+}
+
+std::vector<std::string> Bus::ChunkSharers() const {
+  if (!impl_->shared_chunk_w.get()) return {};
+  return MatchedRobots(impl_->shared_chunk_w.get(), true);
 }
 
 Status Bus::FlushModels(int timeout_ms) {

@@ -4,6 +4,7 @@
 
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "core/model.h"
 #include "core/status.h"
@@ -30,6 +31,7 @@ class BusHandler {
   // Chunked model transfer (sync::ChunkServer / sync::ChunkFetcher).
   virtual void OnManifest(ManifestMsg&&) {}
   virtual void OnChunkRequest(ChunkRequestMsg&&) {}
+  // A chunk on rmx/Chunk (requester set) or on rmx/SharedChunk (requester empty).
   virtual void OnChunk(ChunkMsg&&) {}
   // A revocation list: verify it before use (anyone on the domain may publish one).
   virtual void OnRevocation(RevocationMsg&&) {}
@@ -45,6 +47,8 @@ struct BusOptions {
   // instead of the whole bus failing.
   bool model_writer_optional = false;
   std::string extra_xml = "";  // see DdsSetup::extra_xml
+  // false: no rmx/SharedChunk endpoints, as a daemon of protocol 2 (for tests of mixed teams).
+  bool shared_chunks = true;
 };
 
 class Bus {
@@ -68,10 +72,16 @@ class Bus {
   Status PublishLabel(const LabelMsg& m);
   Status PublishMapping(const MappingMsg& m);
   Status SendReply(const ReplyMsg& m);
-  // Chunked model transfer. SendChunk may block up to 30 s while earlier chunks drain.
+  // Chunked model transfer. SendChunk and ShareChunk may block up to 30 s while earlier chunks drain.
   Status PublishManifest(const ManifestMsg& m);
   Status RequestChunks(const ChunkRequestMsg& m);
   Status SendChunk(const ChunkMsg& m);
+  // Writes `size` bytes at `data` once on rmx/SharedChunk, for every robot whose reader of it is
+  // matched (ChunkSharers); kFailedPrecondition without that writer (shared_chunks off, or no
+  // permission to publish models).
+  Status ShareChunk(const std::string& digest, const uint8_t* data, size_t size);
+  // The robots whose rmx/SharedChunk reader is matched with our writer, unsorted (none without it).
+  std::vector<std::string> ChunkSharers() const;
   // Revocation lists (transient-local, keep-last 1 per issuer); FlushRevocations waits for acks.
   Status PublishRevocation(const RevocationMsg& m);
   Status FlushRevocations(int timeout_ms);

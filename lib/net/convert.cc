@@ -105,6 +105,10 @@ void ChunkFields(S& s, M& m, F f) {
   f(s.requester, m.requester), f(s.digest, m.digest), f(s.data, m.data);
 }
 template <typename S, typename M, typename F>
+void SharedChunkFields(S& s, M& m, F f) {
+  f(s.digest, m.digest), f(s.data, m.data);
+}
+template <typename S, typename M, typename F>
 void MembershipFields(S& s, M& m, F f) {  // names apart, in the body
   f(s.robot_id, m.robot), f(s.context_id, m.context_id), f(s.stamp_ms, m.stamp_ms), f(s.values, m.values);
 }
@@ -169,6 +173,7 @@ RMX_CONVERT(CommandMsg, rmx_Command, CommandFields)
 RMX_CONVERT(ReplyMsg, rmx_Reply, ReplyFields)
 RMX_CONVERT(RevocationMsg, rmx_Revocation, RevocationFields)
 RMX_CONVERT(ChunkMsg, rmx_Chunk, ChunkFields)
+RMX_CONVERT(SharedChunkMsg, rmx_SharedChunk, SharedChunkFields)
 #undef RMX_CONVERT
 
 ManifestIdl ToIdl(const ManifestMsg& m) {

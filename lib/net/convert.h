@@ -18,6 +18,7 @@ rmx_Command ToIdl(const CommandMsg& m);
 rmx_Reply ToIdl(const ReplyMsg& m);
 rmx_Revocation ToIdl(const RevocationMsg& m);
 rmx_Chunk ToIdl(const ChunkMsg& m);
+rmx_SharedChunk ToIdl(const SharedChunkMsg& m);
 
 // These own buffers for the raw digests: keep the holder alive while the IDL struct is used.
 struct ManifestIdl {
@@ -48,5 +49,6 @@ RevocationMsg FromIdl(const rmx_Revocation& s);
 ManifestMsg FromIdl(const rmx_ModelManifest& s);
 ChunkRequestMsg FromIdl(const rmx_ChunkRequest& s);
 ChunkMsg FromIdl(const rmx_Chunk& s);
+SharedChunkMsg FromIdl(const rmx_SharedChunk& s);
 
 }  // namespace rmx::net

@@ -21,6 +21,7 @@ template <> struct Topic<CommandMsg> { using Idl = rmx_Command; static constexpr
 template <> struct Topic<ManifestMsg> { using Idl = rmx_ModelManifest; static constexpr const dds_topic_descriptor_t* kDesc = &rmx_ModelManifest_desc; static constexpr const char* kName = "rmx/ModelManifest2"; };
 template <> struct Topic<ChunkRequestMsg> { using Idl = rmx_ChunkRequest; static constexpr const dds_topic_descriptor_t* kDesc = &rmx_ChunkRequest_desc; static constexpr const char* kName = "rmx/ChunkRequest"; };
 template <> struct Topic<ChunkMsg> { using Idl = rmx_Chunk; static constexpr const dds_topic_descriptor_t* kDesc = &rmx_Chunk_desc; static constexpr const char* kName = "rmx/Chunk"; };
+template <> struct Topic<SharedChunkMsg> { using Idl = rmx_SharedChunk; static constexpr const dds_topic_descriptor_t* kDesc = &rmx_SharedChunk_desc; static constexpr const char* kName = "rmx/SharedChunk"; };
 template <> struct Topic<RevocationMsg> { using Idl = rmx_Revocation; static constexpr const dds_topic_descriptor_t* kDesc = &rmx_Revocation_desc; static constexpr const char* kName = "rmx/Revocation"; };
 template <> struct Topic<ReplyMsg> { using Idl = rmx_Reply; static constexpr const dds_topic_descriptor_t* kDesc = &rmx_Reply_desc; static constexpr const char* kName = "rmx/Reply"; };
 

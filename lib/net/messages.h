@@ -87,8 +87,16 @@ struct ChunkRequestMsg {
   std::vector<std::string> digests;
 };
 
+// `requester` empty: a chunk written once for every robot that asked (rmx/SharedChunk).
 struct ChunkMsg {
   std::string requester;
+  std::string digest;
+  core::Bytes data;
+};
+
+// rmx/SharedChunk as it is written; the Bus hands it to BusHandler::OnChunk as a ChunkMsg without
+// requester.
+struct SharedChunkMsg {
   std::string digest;
   core::Bytes data;
 };
@@ -102,7 +110,8 @@ struct RevocationMsg {
 };
 
 // The rmx wire protocol version carried in Announce. 2: models and manifests carry the owner's
-// signature (topics rmx/Model2, rmx/ModelManifest2); rmx/Revocation.
-inline constexpr uint32_t kProtocolVersion = 2;
+// signature (topics rmx/Model2, rmx/ModelManifest2); rmx/Revocation. 3: rmx/SharedChunk (a daemon
+// of protocol 2 is still sent rmx/Chunk and reads everything else as before).
+inline constexpr uint32_t kProtocolVersion = 3;
 
 }  // namespace rmx::net

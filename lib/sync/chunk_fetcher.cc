@@ -37,7 +37,7 @@ void ChunkFetcher::OnManifest(net::ManifestMsg&& m) {
 }
 
 void ChunkFetcher::OnChunk(net::ChunkMsg&& c) {
-  if (c.requester != options_.robot_id) return;  // sent to another robot
+  if (!c.requester.empty() && c.requester != options_.robot_id) return;  // sent to another robot only
   std::lock_guard<std::mutex> lock(mu_);
   queue_.emplace_back(std::move(c));
   cv_.notify_all();
@@ -68,6 +68,7 @@ void ChunkFetcher::Run() {
       HandleManifest(std::move(std::get<net::ManifestMsg>(item)));
     }
     if (!chunks.empty()) HandleChunks(std::move(chunks));
+    ExpireUnclaimed();
     // Re-ask for what has not come: the sender may have restarted, or a request was lost with it.
     const auto now = Clock::now();
     for (auto& [key, t] : pending_)
@@ -153,8 +154,44 @@ void ChunkFetcher::HandleManifest(net::ManifestMsg&& m) {
     book_->Begin(t.manifest.owner, t.manifest.learner, t.manifest.kind, t.manifest.version, t.manifest.payload_bytes,
                  t.manifest.digests.size(), t.bytes_held, t.chunks_held);
   if (t.missing.empty()) return Complete(std::move(t));
-  Request(t);
+  std::vector<net::ChunkMsg> claimed = Claim(t.missing);
   pending_[key] = std::move(t);
+  if (!claimed.empty()) HandleChunks(std::move(claimed));  // may complete the transfer
+  if (auto it = pending_.find(key); it != pending_.end()) Request(it->second);
+}
+
+void ChunkFetcher::KeepUnclaimed(net::ChunkMsg&& c) {
+  count_("shared_chunks_unclaimed", 1);
+  unclaimed_bytes_ += c.data.size();
+  unclaimed_.push_back({std::move(c), Clock::now()});
+  while (!unclaimed_.empty() && unclaimed_bytes_ > options_.unclaimed_bytes) {
+    unclaimed_bytes_ -= unclaimed_.front().chunk.data.size();
+    unclaimed_.pop_front();
+  }
+}
+
+void ChunkFetcher::ExpireUnclaimed() {
+  const auto too_old = Clock::now() - std::chrono::milliseconds(options_.unclaimed_ms);
+  while (!unclaimed_.empty() && unclaimed_.front().at < too_old) {
+    unclaimed_bytes_ -= unclaimed_.front().chunk.data.size();
+    unclaimed_.pop_front();
+  }
+}
+
+std::vector<net::ChunkMsg> ChunkFetcher::Claim(const std::set<std::string>& missing) {
+  ExpireUnclaimed();
+  std::vector<net::ChunkMsg> claimed;
+  for (auto it = unclaimed_.begin(); it != unclaimed_.end();) {
+    if (!missing.count(it->chunk.digest)) {
+      ++it;
+      continue;
+    }
+    unclaimed_bytes_ -= it->chunk.data.size();
+    claimed.push_back(std::move(it->chunk));
+    it = unclaimed_.erase(it);
+  }
+  if (!claimed.empty()) count_("shared_chunks_claimed", claimed.size());
+  return claimed;
 }
 
 void ChunkFetcher::Request(const Transfer& t) {
@@ -177,8 +214,13 @@ void ChunkFetcher::HandleChunks(std::vector<net::ChunkMsg>&& chunks) {
   for (auto& c : chunks) {
     bool wanted = false;
     for (const auto& [k, t] : pending_) wanted = wanted || t.missing.count(c.digest) > 0;
-    if (!wanted || !seen.insert(c.digest).second) {
-      count_("chunks_unexpected", 1);  // a repeat, or for a transfer already replaced
+    if (!seen.insert(c.digest).second) {
+      count_("chunks_unexpected", 1);  // a repeat
+      continue;
+    }
+    if (!wanted) {
+      if (c.requester.empty()) KeepUnclaimed(std::move(c));  // for a manifest not handled yet, maybe
+      else count_("chunks_unexpected", 1);  // for a transfer already replaced
       continue;
     }
     if (core::Sha256Hex(c.data.data(), c.data.size()) != c.digest) {

@@ -2,6 +2,9 @@
 // chunks the store lacks (from an earlier version or an interrupted transfer), verifies and persists
 // each chunk as it arrives (so a transfer resumes after either side restarts), re-asks when no chunk
 // came for a while, and hands the reassembled envelope to `deliver`, which verifies it like any model.
+// Chunks written on rmx/SharedChunk (once for every robot that asked) are taken by whichever pending
+// transfer lacks them; one that no transfer wants yet is kept a short while, for a manifest that has
+// not been handled yet (its robot asked for the chunk before this one's manifest came).
 // Chunks unused for options.chunk_retention_ms are deleted from the store by the same worker.
 // One worker thread; the On* calls only queue. Thread-safe.
 #pragma once
@@ -37,6 +40,10 @@ struct FetcherOptions {
   // deleted, unless a pending transfer needs it; 0 keeps every chunk.
   int64_t chunk_retention_ms = 0;
   int64_t prune_every_ms = 10 * 60 * 1000;  // how often the worker looks for such chunks
+  // Shared chunks no transfer wants are kept this long, up to unclaimed_bytes in all (the oldest go
+  // first), for a manifest still on its way; see ServerOptions::shared_repeat_ms.
+  int unclaimed_ms = 2000;
+  uint64_t unclaimed_bytes = uint64_t(32) << 20;
 };
 
 class ChunkFetcher {
@@ -71,6 +78,9 @@ class ChunkFetcher {
   void HandleManifest(net::ManifestMsg&& m);
   void HandleChunks(std::vector<net::ChunkMsg>&& chunks);
   void Request(const Transfer& t);
+  void KeepUnclaimed(net::ChunkMsg&& c);
+  void ExpireUnclaimed();
+  std::vector<net::ChunkMsg> Claim(const std::set<std::string>& missing);
   void Complete(Transfer&& t);
   void PruneChunks();
 
@@ -87,6 +97,12 @@ class ChunkFetcher {
   bool stop_ = false;
   std::map<Key, Transfer> pending_;  // worker thread only (size read under mu_)
   std::chrono::steady_clock::time_point next_prune_{};  // worker thread only
+  struct Unclaimed {
+    net::ChunkMsg chunk;
+    std::chrono::steady_clock::time_point at;
+  };
+  std::deque<Unclaimed> unclaimed_;  // worker thread only, oldest first
+  uint64_t unclaimed_bytes_ = 0;
   size_t pending_count_ = 0;
   std::thread thread_;
 };

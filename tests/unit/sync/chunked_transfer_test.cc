@@ -1,7 +1,7 @@
-// ChunkServer and ChunkFetcher over two in-process buses on domains 74-77 (rmx's loopback config):
-// reassembly into the same envelope, a second version fetching only the chunks that changed, a
-// transfer resumed from the chunks a store kept when the first fetcher went away, and the pruning
-// of chunks nobody uses.
+// ChunkServer and ChunkFetcher over in-process buses on domains 74-77 and 86-88 (rmx's loopback
+// config): reassembly into the same envelope, a second version fetching only the chunks that
+// changed, a transfer resumed from the chunks a store kept when the first fetcher went away, the
+// pruning of chunks nobody uses, and two receivers served one shared copy (a protocol-2 one its own).
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -27,6 +27,9 @@ int TestDomain() {
   if (name.rfind("Reassembles", 0) == 0) return 75;
   if (name.rfind("AFetcher", 0) == 0) return 76;
   if (name.rfind("Unused", 0) == 0) return 74;
+  if (name.rfind("TwoReceivers", 0) == 0) return 86;
+  if (name.rfind("ARobotWithout", 0) == 0) return 87;
+  if (name.rfind("ASharedChunk", 0) == 0) return 88;
   return 77;
 }
 
@@ -58,6 +61,58 @@ core::WireModel Model(uint64_t version, size_t bytes, uint64_t seed, size_t flip
   w.checksum = core::ComputeChecksum(w);
   return w;
 }
+
+// A second receiver, robot-c: its own bus (with or without rmx/SharedChunk), store and fetcher.
+struct OtherReceiver {
+  OtherReceiver(const std::string& dir, bool shared_chunks) {
+    auto s = store::Store::Open(dir + "/c.db");
+    EXPECT_TRUE(s.ok()) << s.status().ToString();
+    store = std::move(s).value();
+    net::BusOptions o{"robot-c", TestDomain(), "", 2000};
+    o.shared_chunks = shared_chunks;
+    auto b = net::Bus::Open(o, &relay);
+    EXPECT_TRUE(b.ok()) << b.status().ToString();
+    bus = std::move(b).value();
+    fetcher = std::make_unique<ChunkFetcher>(
+        bus.get(), store.get(), FetcherOptions{"robot-c", 300},
+        [](const std::string&, const std::string&, uint64_t) { return false; },
+        [this](core::WireModel&& w) {
+          std::lock_guard<std::mutex> l(mu);
+          delivered.push_back(std::move(w));
+          cv.notify_all();
+        },
+        [this](const std::string& n, uint64_t by) {
+          std::lock_guard<std::mutex> l(mu);
+          counts[n] += by;
+        });
+    std::lock_guard<std::mutex> l(relay.mu);
+    relay.fetcher = fetcher.get();
+  }
+  ~OtherReceiver() {
+    {
+      std::lock_guard<std::mutex> l(relay.mu);
+      relay.fetcher = nullptr;
+    }
+    fetcher.reset();
+    bus.reset();
+  }
+  bool WaitDelivered(size_t n) {
+    std::unique_lock<std::mutex> l(mu);
+    return cv.wait_for(l, std::chrono::seconds(30), [&] { return delivered.size() >= n; });
+  }
+  uint64_t Count(const std::string& n) {
+    std::lock_guard<std::mutex> l(mu);
+    return counts[n];
+  }
+  Relay relay;
+  std::unique_ptr<store::Store> store;
+  std::unique_ptr<net::Bus> bus;
+  std::unique_ptr<ChunkFetcher> fetcher;
+  std::mutex mu;
+  std::condition_variable cv;
+  std::vector<core::WireModel> delivered;
+  std::map<std::string, uint64_t> counts;
+};
 
 class ChunkedTransferTest : public ::testing::Test {
  protected:
@@ -146,6 +201,17 @@ class ChunkedTransferTest : public ::testing::Test {
   uint64_t Count(const std::string& n) {
     std::lock_guard<std::mutex> l(mu_);
     return counts_[n];
+  }
+  // Until robot-a's writers see `robots`' manifest readers (and the shared-chunk ones of `sharing`).
+  void WaitMatched(const std::vector<std::string>& robots, const std::vector<std::string>& sharing) {
+    for (const auto& r : robots)
+      ASSERT_TRUE(bus_a_->WaitForReaders(net::Bus::Outbound::kManifests, 1, 10000, r).ok()) << r;
+    ASSERT_TRUE(Eventually([&] {
+      const auto s = bus_a_->ChunkSharers();
+      for (const auto& r : sharing)
+        if (std::find(s.begin(), s.end(), r) == s.end()) return false;
+      return true;
+    }));
   }
 
   std::string dir_;
@@ -267,6 +333,83 @@ TEST_F(ChunkedTransferTest, UnusedChunksArePrunedButNotThoseOfATransferInProgres
   ASSERT_TRUE(Eventually([&] { return Count("chunk_bytes_pruned") >= stale.size() + v1.payload.size(); }));
   EXPECT_EQ(Count("chunk_bytes_pruned"), stale.size() + v1.payload.size());
   EXPECT_EQ(store_->ChunkUsage().chunks, 0);
+}
+
+}  // namespace
+}  // namespace rmx::sync
+
+namespace rmx::sync {
+namespace {
+
+TEST_F(ChunkedTransferTest, TwoReceiversOfOneModelCostTheSenderOneModel) {
+  StartFetcher();
+  OtherReceiver c(dir_, /*shared_chunks=*/true);
+  WaitMatched({"robot-b", "robot-c"}, {"robot-b", "robot-c"});
+  const core::WireModel v1 = Model(1, 6 << 20, 5);
+  ASSERT_TRUE(server_->Offer(v1).ok());
+  ASSERT_TRUE(WaitDelivered(1));
+  ASSERT_TRUE(c.WaitDelivered(1));
+  EXPECT_EQ(delivered_[0].payload, v1.payload);
+  EXPECT_EQ(c.delivered[0].payload, v1.payload);
+  // Each chunk was written once, on rmx/SharedChunk, and both took it (without sharing: twice).
+  EXPECT_EQ(Count("chunk_bytes_sent"), v1.payload.size());
+  EXPECT_EQ(Count("chunks_shared"), Count("chunks_sent"));
+  EXPECT_EQ(Count("chunk_bytes_received"), v1.payload.size());
+  EXPECT_EQ(c.Count("chunk_bytes_received"), v1.payload.size());
+  // Each requester's tally counts what reached it.
+  ASSERT_TRUE(Eventually([&] {
+    auto rows = server_->Served();
+    return rows.size() == 2 && rows[0].bytes_sent == v1.payload.size() && rows[1].bytes_sent == v1.payload.size();
+  }));
+}
+
+TEST_F(ChunkedTransferTest, ARobotWithoutTheSharedTopicIsSentItsOwnCopies) {
+  StartFetcher();
+  OtherReceiver c(dir_, /*shared_chunks=*/false);  // as a daemon of protocol 2
+  WaitMatched({"robot-b", "robot-c"}, {"robot-b"});
+  const core::WireModel v1 = Model(1, 3 << 20, 6);
+  ASSERT_TRUE(server_->Offer(v1).ok());
+  ASSERT_TRUE(WaitDelivered(1));
+  ASSERT_TRUE(c.WaitDelivered(1));
+  EXPECT_EQ(c.delivered[0].payload, v1.payload);
+  EXPECT_EQ(delivered_[0].payload, v1.payload);
+  // robot-b's copy shared, robot-c's on rmx/Chunk, which robot-b's fetcher does not take.
+  EXPECT_EQ(Count("chunk_bytes_sent"), 2 * v1.payload.size());
+  EXPECT_EQ(Count("chunk_bytes_received"), v1.payload.size());
+  EXPECT_EQ(Count("chunks_unexpected"), 0u);
+}
+
+TEST_F(ChunkedTransferTest, ASharedChunkThatCameBeforeItsManifestIsUsedAndARepeatedRequestIsNotServedAgain) {
+  ServerOptions options;
+  options.shared_repeat_ms = 1500;
+  server_ = std::make_unique<ChunkServer>(bus_a_.get(), options, [this](const std::string& n, uint64_t by) {
+    std::lock_guard<std::mutex> l(mu_);
+    counts_[n] += by;
+  });
+  PlugServer(server_.get());
+  StartFetcher();
+  WaitMatched({"robot-b"}, {"robot-b"});
+  const core::WireModel v1 = Model(1, 2 << 20, 7);
+  const auto chunks = core::SplitContent(v1.payload);
+  ASSERT_GE(chunks.size(), 2u);
+  // Another robot's request made the sender share the first chunk before robot-b had the manifest.
+  ASSERT_TRUE(bus_a_->ShareChunk(chunks[0].digest, v1.payload.data() + chunks[0].offset, chunks[0].size).ok());
+  ASSERT_TRUE(Eventually([&] { return Count("shared_chunks_unclaimed") == 1; }));
+  ASSERT_TRUE(server_->Offer(v1).ok());
+  ASSERT_TRUE(WaitDelivered(1));
+  EXPECT_EQ(delivered_[0].payload, v1.payload);
+  EXPECT_EQ(Count("shared_chunks_claimed"), 1u);
+  EXPECT_EQ(Count("chunk_bytes_sent"), v1.payload.size() - chunks[0].size);  // not asked for again
+
+  // A request for a chunk the sender just shared with robot-b came before the chunk did: not served
+  // again; once shared_repeat_ms passed, robot-b is taken to lack it.
+  const uint64_t sent = Count("chunk_bytes_sent");
+  server_->OnRequest({"robot-b", "robot-a", "big", 1, {chunks[1].digest}});
+  EXPECT_EQ(Count("chunk_requests_coalesced"), 1u);
+  std::this_thread::sleep_for(std::chrono::milliseconds(1600));
+  server_->OnRequest({"robot-b", "robot-a", "big", 1, {chunks[1].digest}});
+  ASSERT_TRUE(Eventually([&] { return Count("chunk_bytes_sent") == sent + chunks[1].size; }));
+  EXPECT_EQ(Count("chunk_requests_coalesced"), 1u);
 }
 
 }  // namespace
