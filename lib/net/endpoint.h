@@ -1,6 +1,8 @@
 // Typed writers and readers over the generated IDL types. Only lib/net includes this.
 #pragma once
 
+#include <dds/ddsi/ddsi_serdata.h>
+
 #include <functional>
 #include <string>
 
@@ -24,6 +26,51 @@ template <> struct Topic<ChunkMsg> { using Idl = rmx_Chunk; static constexpr con
 template <> struct Topic<SharedChunkMsg> { using Idl = rmx_SharedChunk; static constexpr const dds_topic_descriptor_t* kDesc = &rmx_SharedChunk_desc; static constexpr const char* kName = "rmx/SharedChunk"; };
 template <> struct Topic<RevocationMsg> { using Idl = rmx_Revocation; static constexpr const dds_topic_descriptor_t* kDesc = &rmx_Revocation_desc; static constexpr const char* kName = "rmx/Revocation"; };
 template <> struct Topic<ReplyMsg> { using Idl = rmx_Reply; static constexpr const dds_topic_descriptor_t* kDesc = &rmx_Reply_desc; static constexpr const char* kName = "rmx/Reply"; };
+
+// Topics whose samples carry one large byte sequence (a model's payload, a chunk's data). Their
+// readers deserialize it straight into the message's own buffer: one copy of the bytes on receipt
+// instead of two (into Cyclone's sample, then out of it).
+template <typename Msg> struct LargeField { static constexpr bool kHas = false; };
+template <> struct LargeField<core::WireModel> {
+  static constexpr bool kHas = true;
+  static dds_sequence_octet& In(rmx_Model& s) { return s.payload; }
+  static core::Bytes& Out(core::WireModel& m) { return m.payload; }
+};
+template <> struct LargeField<ChunkMsg> {
+  static constexpr bool kHas = true;
+  static dds_sequence_octet& In(rmx_Chunk& s) { return s.data; }
+  static core::Bytes& Out(ChunkMsg& m) { return m.data; }
+};
+template <> struct LargeField<SharedChunkMsg> {
+  static constexpr bool kHas = true;
+  static dds_sequence_octet& In(rmx_SharedChunk& s) { return s.data; }
+  static core::Bytes& Out(SharedChunkMsg& m) { return m.data; }
+};
+
+// Deserializes `sd` (a valid sample of Msg's topic) into a message whose large field is read
+// directly into its own buffer, sized by the serialized sample (an upper bound); false when
+// Cyclone cannot deserialize it.
+template <typename Msg>
+bool FromSerdata(const ddsi_serdata* sd, Msg* out) {
+  using Idl = typename Topic<Msg>::Idl;
+  core::Bytes large(ddsi_serdata_size(sd));
+  Idl s{};
+  dds_sequence_octet& seq = LargeField<Msg>::In(s);
+  seq._buffer = large.data();
+  seq._maximum = uint32_t(large.size());
+  seq._release = false;  // ours: Cyclone writes into it and never frees it
+  // Cyclone keeps a buffer it may not release and cuts what does not fit, which the upper bound rules out.
+  const bool ok = ddsi_serdata_to_sample(sd, &s, nullptr, nullptr) && seq._buffer == large.data() &&
+                  seq._length < large.size();
+  large.resize(ok ? seq._length : 0);
+  seq = dds_sequence_octet{};
+  if (ok) {
+    *out = FromIdl(s);  // everything else, copied
+    LargeField<Msg>::Out(*out) = std::move(large);
+  }
+  dds_sample_free(&s, Topic<Msg>::kDesc, DDS_FREE_CONTENTS);  // what Cyclone allocated: strings, small sequences
+  return ok;
+}
 
 // The sample to hand to dds_write: the IDL struct itself, or the struct inside a holder that owns
 // converted buffers (convert.h).
@@ -88,6 +135,7 @@ class Reader {
   // writer vanished or lost liveliness).
   int TakeAll(const std::function<void(Msg&&, const dds_sample_info_t&)>& on_data,
               const std::function<void(Msg&&, bool disposed)>& on_gone = nullptr) const {
+    if constexpr (LargeField<Msg>::kHas) return TakeAllLarge(on_data);
     constexpr int kBatch = 16;
     int total = 0;
     for (;;) {
@@ -114,6 +162,27 @@ class Reader {
   dds_entity_t get() const { return rd_; }
 
  private:
+  // TakeAll for topics with a large field: the serialized samples, deserialized by FromSerdata.
+  // Invalid samples (an instance's end) are skipped: these topics have no on_gone.
+  int TakeAllLarge(const std::function<void(Msg&&, const dds_sample_info_t&)>& on_data) const {
+    constexpr int kBatch = 16;
+    int total = 0;
+    for (;;) {
+      ddsi_serdata* sd[kBatch];
+      dds_sample_info_t si[kBatch];
+      const int n = dds_takecdr(rd_, sd, kBatch, si, DDS_ANY_STATE);
+      if (n <= 0) break;
+      for (int i = 0; i < n; i++) {
+        Msg m{};
+        if (si[i].valid_data && FromSerdata(sd[i], &m)) on_data(std::move(m), si[i]);
+        ddsi_serdata_unref(sd[i]);
+      }
+      total += n;
+      if (n < kBatch) break;
+    }
+    return total;
+  }
+
   dds_entity_t rd_ = 0;  // owned by the participant
 };
 

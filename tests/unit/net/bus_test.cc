@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <condition_variable>
 #include <cstdlib>
@@ -50,6 +51,7 @@ class RecordingHandler : public BusHandler {
   void OnLabel(LabelMsg&& m) override { Record([&] { labels_.push_back(std::move(m)); }); }
   void OnMapping(MappingMsg&& m) override { Record([&] { mappings_.push_back(std::move(m)); }); }
   void OnCommand(CommandMsg&& m) override { Record([&] { commands_.push_back(std::move(m)); }); }
+  void OnChunk(ChunkMsg&& m) override { Record([&] { chunks_.push_back(std::move(m)); }); }
 
   // Waits until `pred` (called with the lock held) holds or `timeout` passes; returns pred's last value.
   bool WaitUntil(const std::function<bool()>& pred, milliseconds timeout) {
@@ -85,6 +87,7 @@ class RecordingHandler : public BusHandler {
   std::vector<LabelMsg> labels_;
   std::vector<MappingMsg> mappings_;
   std::vector<CommandMsg> commands_;
+  std::vector<ChunkMsg> chunks_;
 
  private:
   template <typename F>
@@ -237,6 +240,66 @@ TEST_F(BusTest, PeersSeeAnnounceModelAndMembership) {
   ASSERT_EQ(mm.context_id.rfind("ctx-", 0), 0u);
   EXPECT_EQ(mm.stamp_ms, 1000 + std::stol(mm.context_id.substr(4))) << "fields of one sample stay together";
   EXPECT_EQ(mm.values, (std::vector<double>{0.25, 0.75}));
+}
+
+// Models and chunks are read straight into the message's buffer (endpoint.h, FromSerdata): every
+// field arrives as sent, a signed model's signature and an empty payload included, on rmx/Chunk and
+// on rmx/SharedChunk (which reaches the reader whoever asked, with no requester).
+TEST_F(BusTest, ModelsAndChunksArriveByteForByte) {
+  RecordingHandler ha, hb;
+  std::unique_ptr<Bus> a = OpenBus(a_id_, &ha);
+  std::unique_ptr<Bus> b = OpenBus(b_id_, &hb);
+  ASSERT_NE(a, nullptr);
+  ASSERT_NE(b, nullptr);
+  ASSERT_TRUE(a->WaitForReaders(Bus::Outbound::kModels, 1, int(kDiscovery.count()), b_id_).ok());
+  core::Bytes big(300 * 1000);
+  for (size_t i = 0; i < big.size(); i++) big[i] = uint8_t(i * 7 + (i >> 9));
+  const core::WireModel signed_model{a_id_, "sig", "property", 9, 2, std::string(64, 'c'), {0xa0}, big, {1, 2, 3, 4, 5}};
+  const core::WireModel empty{a_id_, "empty", "property", 1, 1, std::string(64, 'd'), {}, {}, {}};
+  ASSERT_TRUE(a->PublishModel(signed_model).ok());
+  ASSERT_TRUE(a->PublishModel(empty).ok());
+  ASSERT_TRUE(hb.WaitUntil([&] { return hb.models_.size() >= 2; }, kDiscovery));
+  const auto models = hb.Get(&RecordingHandler::models_);
+  const core::WireModel* got = Find(models, &core::WireModel::learner, std::string("sig"));
+  ASSERT_NE(got, nullptr);
+  EXPECT_EQ(got->owner, a_id_);
+  EXPECT_EQ(got->kind, "property");
+  EXPECT_EQ(got->version, 9u);
+  EXPECT_EQ(got->schema, 2u);
+  EXPECT_EQ(got->checksum, signed_model.checksum);
+  EXPECT_EQ(got->meta, signed_model.meta);
+  EXPECT_TRUE(got->payload == big) << "payload differs";
+  EXPECT_EQ(got->signature, signed_model.signature);
+  const core::WireModel* none = Find(models, &core::WireModel::learner, std::string("empty"));
+  ASSERT_NE(none, nullptr);
+  EXPECT_TRUE(none->payload.empty());
+  EXPECT_TRUE(none->meta.empty());
+  EXPECT_EQ(none->checksum, empty.checksum);
+
+  // Chunks are volatile: b's readers must have matched (b's shared-chunk reader shows as a sharer).
+  const auto until = Clock::now() + kDiscovery;
+  auto b_shares = [&] {
+    const auto s = a->ChunkSharers();
+    return std::find(s.begin(), s.end(), b_id_) != s.end();
+  };
+  while (!b_shares() && Clock::now() < until) std::this_thread::sleep_for(milliseconds(10));
+  ASSERT_TRUE(b_shares());
+  ASSERT_TRUE(a->ShareChunk(std::string(64, 'f'), big.data() + 1000, 5000).ok());
+  ASSERT_TRUE(hb.WaitUntil([&] { return hb.chunks_.size() >= 1; }, kDiscovery));
+  bool direct_arrived = false;  // rmx/Chunk's reader may match a little later: resend until it does
+  while (!direct_arrived && Clock::now() < until) {
+    ASSERT_TRUE(a->SendChunk({b_id_, std::string(64, 'e'), big}).ok());
+    direct_arrived = hb.WaitUntil([&] { return Find(hb.chunks_, &ChunkMsg::digest, std::string(64, 'e')); }, milliseconds(200));
+  }
+  const auto chunks = hb.Get(&RecordingHandler::chunks_);
+  const ChunkMsg* direct = Find(chunks, &ChunkMsg::digest, std::string(64, 'e'));
+  const ChunkMsg* shared = Find(chunks, &ChunkMsg::digest, std::string(64, 'f'));
+  ASSERT_NE(direct, nullptr);
+  ASSERT_NE(shared, nullptr);
+  EXPECT_EQ(direct->requester, b_id_);
+  EXPECT_TRUE(direct->data == big);
+  EXPECT_EQ(shared->requester, "");
+  EXPECT_TRUE(shared->data == core::Bytes(big.begin() + 1000, big.begin() + 6000));
 }
 
 TEST_F(BusTest, LeaveThenDestroyIsACleanDeparture) {
