@@ -356,11 +356,17 @@ TEST_F(ChunkedTransferTest, TwoReceiversOfOneModelCostTheSenderOneModel) {
   EXPECT_EQ(Count("chunks_shared"), Count("chunks_sent"));
   EXPECT_EQ(Count("chunk_bytes_received"), v1.payload.size());
   EXPECT_EQ(c.Count("chunk_bytes_received"), v1.payload.size());
-  // Each requester's tally counts what reached it.
+  // Each requester's tally counts what was written for it: each chunk for at least the one whose
+  // request it served, never twice for one. A robot that took some shared chunks before it asked
+  // (kept unclaimed until its manifest) never asks for them, so its tally may be short of the model,
+  // and one that took all of them has no row.
   ASSERT_TRUE(Eventually([&] {
-    auto rows = server_->Served();
-    return rows.size() == 2 && rows[0].bytes_sent == v1.payload.size() && rows[1].bytes_sent == v1.payload.size();
+    uint64_t sum = 0;
+    for (const auto& row : server_->Served()) sum += row.bytes_sent;
+    return sum >= v1.payload.size();
   }));
+  EXPECT_LE(server_->Served().size(), 2u);
+  for (const auto& row : server_->Served()) EXPECT_LE(row.bytes_sent, v1.payload.size()) << row.requester;
 }
 
 TEST_F(ChunkedTransferTest, ARobotWithoutTheSharedTopicIsSentItsOwnCopies) {
