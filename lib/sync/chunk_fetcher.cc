@@ -167,6 +167,7 @@ void ChunkFetcher::KeepUnclaimed(net::ChunkMsg&& c) {
   while (!unclaimed_.empty() && unclaimed_bytes_ > options_.unclaimed_bytes) {
     unclaimed_bytes_ -= unclaimed_.front().chunk.data.size();
     unclaimed_.pop_front();
+    count_("shared_chunks_dropped", 1);
   }
 }
 
@@ -175,6 +176,7 @@ void ChunkFetcher::ExpireUnclaimed() {
   while (!unclaimed_.empty() && unclaimed_.front().at < too_old) {
     unclaimed_bytes_ -= unclaimed_.front().chunk.data.size();
     unclaimed_.pop_front();
+    count_("shared_chunks_dropped", 1);
   }
 }
 

@@ -418,5 +418,29 @@ TEST_F(ChunkedTransferTest, ASharedChunkThatCameBeforeItsManifestIsUsedAndARepea
   EXPECT_EQ(Count("chunk_requests_coalesced"), 1u);
 }
 
+// Shared chunks no manifest claimed are dropped, counted: the oldest first beyond unclaimed_bytes,
+// the rest after unclaimed_ms; the manifest that comes later asks for them again.
+TEST_F(ChunkedTransferTest, UnclaimedSharedChunksAreDroppedByCapThenByAgeAndAskedForAgain) {
+  const core::WireModel v1 = Model(1, 2 << 20, 8);
+  const auto chunks = core::SplitContent(v1.payload);
+  ASSERT_GE(chunks.size(), 2u);
+  FetcherOptions options{"robot-b", 300};
+  options.unclaimed_ms = 400;
+  options.unclaimed_bytes = std::max(chunks[0].size, chunks[1].size);  // room for one
+  StartFetcher(options);
+  WaitMatched({"robot-b"}, {"robot-b"});
+  for (int i = 0; i < 2; i++)
+    ASSERT_TRUE(bus_a_->ShareChunk(chunks[i].digest, v1.payload.data() + chunks[i].offset, chunks[i].size).ok());
+  ASSERT_TRUE(Eventually([&] { return Count("shared_chunks_unclaimed") == 2; }));
+  ASSERT_TRUE(Eventually([&] { return Count("shared_chunks_dropped") >= 1; }));  // the first, by the cap
+  ASSERT_TRUE(Eventually([&] { return Count("shared_chunks_dropped") == 2; }));  // the second, by age
+  ASSERT_TRUE(server_->Offer(v1).ok());
+  ASSERT_TRUE(WaitDelivered(1));
+  EXPECT_EQ(delivered_[0].payload, v1.payload);
+  EXPECT_EQ(Count("shared_chunks_claimed"), 0u);
+  EXPECT_EQ(Count("chunk_bytes_sent"), v1.payload.size());  // both asked for and sent again
+  EXPECT_EQ(Count("chunk_bytes_received"), v1.payload.size());
+}
+
 }  // namespace
 }  // namespace rmx::sync
