@@ -49,6 +49,11 @@ void Daemon::OnModel(core::WireModel&& m) {
   stats_.Inc("models_dropped/shutting_down");
 }
 
+void Daemon::OnUndecodable(const std::string& topic) {
+  stats_.Inc("samples_dropped/undecodable");
+  spdlog::warn("dropped a sample of {} that could not be deserialized", topic);
+}
+
 void Daemon::OnMembership(net::MembershipMsg&& m) {
   evidence_in_->NoteMembershipTaken();
   // Checked in arrival order among the control executor's tasks (after the announce that made its

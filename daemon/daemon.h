@@ -61,6 +61,7 @@ class Daemon : public net::BusHandler {
   void OnChunkRequest(net::ChunkRequestMsg&& r) override;
   void OnRevocation(net::RevocationMsg&& m) override;
   void OnChunk(net::ChunkMsg&& c) override { transfer_->OnChunk(std::move(c)); }
+  void OnUndecodable(const std::string& topic) override;
 
  private:
   Daemon(core::Config config, std::unique_ptr<store::Store> store, std::unique_ptr<Security> security);

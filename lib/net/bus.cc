@@ -130,7 +130,8 @@ void Bus::Impl::Run() {
         announce_r.TakeAll([&](AnnounceMsg&& m, const dds_sample_info_t&) { handler->OnAnnounce(std::move(m)); },
                            [&](AnnounceMsg&& key, bool disposed) { handler->OnPeerGone(key.robot_id, disposed); });
       } else if (rd == model_r.get()) {
-        model_r.TakeAll([&](core::WireModel&& m, const dds_sample_info_t&) { handler->OnModel(std::move(m)); });
+        model_r.TakeAll([&](core::WireModel&& m, const dds_sample_info_t&) { handler->OnModel(std::move(m)); },
+                        nullptr, [&] { handler->OnUndecodable(Topic<core::WireModel>::kName); });
       } else if (rd == membership_r.get()) {
         membership_r.TakeAll([&](MembershipMsg&& m, const dds_sample_info_t&) { handler->OnMembership(std::move(m)); });
       } else if (rd == certainty_r.get()) {
@@ -146,11 +147,12 @@ void Bus::Impl::Run() {
       } else if (rd == chunk_request_r.get()) {
         chunk_request_r.TakeAll([&](ChunkRequestMsg&& m, const dds_sample_info_t&) { handler->OnChunkRequest(std::move(m)); });
       } else if (rd == chunk_r.get()) {
-        chunk_r.TakeAll([&](ChunkMsg&& m, const dds_sample_info_t&) { handler->OnChunk(std::move(m)); });
+        chunk_r.TakeAll([&](ChunkMsg&& m, const dds_sample_info_t&) { handler->OnChunk(std::move(m)); },
+                        nullptr, [&] { handler->OnUndecodable(Topic<ChunkMsg>::kName); });
       } else if (rd == shared_chunk_r.get()) {
         shared_chunk_r.TakeAll([&](SharedChunkMsg&& m, const dds_sample_info_t&) {
           handler->OnChunk(ChunkMsg{"", std::move(m.digest), std::move(m.data)});
-        });
+        }, nullptr, [&] { handler->OnUndecodable(Topic<SharedChunkMsg>::kName); });
       } else if (rd == revocation_r.get()) {
         revocation_r.TakeAll([&](RevocationMsg&& m, const dds_sample_info_t&) { handler->OnRevocation(std::move(m)); });
       }

@@ -35,6 +35,9 @@ class BusHandler {
   virtual void OnChunk(ChunkMsg&&) {}
   // A revocation list: verify it before use (anyone on the domain may publish one).
   virtual void OnRevocation(RevocationMsg&&) {}
+  // A sample of `topic` (rmx/Model, rmx/Chunk, rmx/SharedChunk) that could not be deserialized was
+  // dropped.
+  virtual void OnUndecodable(const std::string& /*topic*/) {}
 };
 
 struct BusOptions {

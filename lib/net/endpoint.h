@@ -48,8 +48,10 @@ template <> struct LargeField<SharedChunkMsg> {
 };
 
 // Deserializes `sd` (a valid sample of Msg's topic) into a message whose large field is read
-// directly into its own buffer, sized by the serialized sample (an upper bound); false when
-// Cyclone cannot deserialize it.
+// directly into its own buffer, sized by the serialized sample; false, with nothing leaked, when
+// Cyclone cannot deserialize it. The size must be an upper bound of the field: Cyclone 0.10 writes a
+// sequence longer than a buffer it may not release past its end (ddsi_cdrstream.c,
+// realloc_sequence_buffer_if_needed), and a serialized sample holds its field's bytes.
 template <typename Msg>
 bool FromSerdata(const ddsi_serdata* sd, Msg* out) {
   using Idl = typename Topic<Msg>::Idl;
@@ -59,11 +61,11 @@ bool FromSerdata(const ddsi_serdata* sd, Msg* out) {
   seq._buffer = large.data();
   seq._maximum = uint32_t(large.size());
   seq._release = false;  // ours: Cyclone writes into it and never frees it
-  // Cyclone keeps a buffer it may not release and cuts what does not fit, which the upper bound rules out.
-  const bool ok = ddsi_serdata_to_sample(sd, &s, nullptr, nullptr) && seq._buffer == large.data() &&
-                  seq._length < large.size();
+  const bool read = ddsi_serdata_to_sample(sd, &s, nullptr, nullptr);
+  const bool ours = seq._buffer == large.data();  // else Cyclone allocated one (never, with _maximum > 0)
+  const bool ok = read && ours && seq._length <= large.size();
   large.resize(ok ? seq._length : 0);
-  seq = dds_sequence_octet{};
+  if (ours) seq = dds_sequence_octet{};  // else freed below with the rest
   if (ok) {
     *out = FromIdl(s);  // everything else, copied
     LargeField<Msg>::Out(*out) = std::move(large);
@@ -133,9 +135,12 @@ class Reader {
   // Takes everything available. `on_data` gets each valid sample; `on_gone` (optional) gets the key
   // of each instance that went NOT_ALIVE (disposed = true when its writer disposed it, false when the
   // writer vanished or lost liveliness).
+  // On topics with a large field (LargeField), `on_bad` (optional) is called for each valid sample
+  // that could not be deserialized, which is then dropped.
   int TakeAll(const std::function<void(Msg&&, const dds_sample_info_t&)>& on_data,
-              const std::function<void(Msg&&, bool disposed)>& on_gone = nullptr) const {
-    if constexpr (LargeField<Msg>::kHas) return TakeAllLarge(on_data);
+              const std::function<void(Msg&&, bool disposed)>& on_gone = nullptr,
+              const std::function<void()>& on_bad = nullptr) const {
+    if constexpr (LargeField<Msg>::kHas) return TakeAllLarge(on_data, on_bad);
     constexpr int kBatch = 16;
     int total = 0;
     for (;;) {
@@ -164,7 +169,8 @@ class Reader {
  private:
   // TakeAll for topics with a large field: the serialized samples, deserialized by FromSerdata.
   // Invalid samples (an instance's end) are skipped: these topics have no on_gone.
-  int TakeAllLarge(const std::function<void(Msg&&, const dds_sample_info_t&)>& on_data) const {
+  int TakeAllLarge(const std::function<void(Msg&&, const dds_sample_info_t&)>& on_data,
+                   const std::function<void()>& on_bad) const {
     constexpr int kBatch = 16;
     int total = 0;
     for (;;) {
@@ -174,7 +180,9 @@ class Reader {
       if (n <= 0) break;
       for (int i = 0; i < n; i++) {
         Msg m{};
-        if (si[i].valid_data && FromSerdata(sd[i], &m)) on_data(std::move(m), si[i]);
+        const bool ok = si[i].valid_data && FromSerdata(sd[i], &m);
+        if (ok) on_data(std::move(m), si[i]);
+        else if (si[i].valid_data && on_bad) on_bad();
         ddsi_serdata_unref(sd[i]);
       }
       total += n;

@@ -1,0 +1,78 @@
+// FromSerdata (endpoint.h), which reads a model's payload straight into the message's buffer, on a
+// sample taken with dds_takecdr; and Cyclone's refusal of a serialized model whose payload claims
+// more bytes than it holds, which therefore never reaches a reader. Domain 201 as in bus_test.cc: the
+// learner's name is unique to this process, other tests' models are skipped.
+#include "net/endpoint.h"
+
+#include <gtest/gtest.h>
+#include <sys/uio.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdlib>
+#include <string>
+#include <thread>
+
+#include "net/participant.h"
+#include "net/qos.h"
+
+namespace rmx::net {
+namespace {
+
+// The serialized sample of our model on `rd` (ref held: the caller unrefs), waiting up to 5 s.
+ddsi_serdata* TakeOurs(dds_entity_t rd, const std::string& learner) {
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(5);
+  while (std::chrono::steady_clock::now() < deadline) {
+    ddsi_serdata* sd = nullptr;
+    dds_sample_info_t si;
+    if (dds_takecdr(rd, &sd, 1, &si, DDS_ANY_STATE) == 1) {
+      core::WireModel m;
+      if (si.valid_data && FromSerdata(sd, &m) && m.learner == learner) return sd;
+      ddsi_serdata_unref(sd);
+      continue;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  return nullptr;
+}
+
+TEST(FromSerdata, ReadsEveryFieldAndCycloneRefusesAPayloadLongerThanTheSample) {
+  unsetenv("CYCLONEDDS_URI");
+  Result<Participant> pp = Participant::Open({201, "", "endpoint-test"});
+  ASSERT_TRUE(pp.ok()) << pp.status().ToString();
+  Result<Writer<core::WireModel>> w = Writer<core::WireModel>::Create(pp->get(), ModelQos());
+  Result<Reader<core::WireModel>> r = Reader<core::WireModel>::Create(pp->get(), ModelQos());
+  ASSERT_TRUE(w.ok() && r.ok());
+  const std::string learner = "endpoint-" + std::to_string(getpid());
+  core::Bytes payload(64 * 1024 + 3);
+  for (size_t i = 0; i < payload.size(); i++) payload[i] = uint8_t(i * 13 + (i >> 8));
+  const core::WireModel sent{"robot-e", learner, "property", 4, 1, std::string(64, 'a'), {7, 8}, payload, {9}};
+  ASSERT_TRUE(w->Write(sent).ok());
+  ddsi_serdata* sd = TakeOurs(r->get(), learner);
+  ASSERT_NE(sd, nullptr);
+  core::WireModel got;
+  ASSERT_TRUE(FromSerdata(sd, &got));
+  EXPECT_EQ(got.owner, sent.owner);
+  EXPECT_EQ(got.version, sent.version);
+  EXPECT_EQ(got.checksum, sent.checksum);
+  EXPECT_EQ(got.meta, sent.meta);
+  EXPECT_EQ(got.signature, sent.signature);
+  EXPECT_TRUE(got.payload == payload);
+
+  // The same bytes cut short: the payload's length now claims more than the sample holds.
+  const size_t size = ddsi_serdata_size(sd);
+  core::Bytes cdr(size);
+  ddsi_serdata_to_ser(sd, 0, size, cdr.data());
+  for (size_t cut : {size / 2, size - 100}) {
+    ddsrt_iovec_t iov;
+    iov.iov_base = cdr.data();
+    iov.iov_len = ddsrt_iov_len_t(cut);
+    ddsi_serdata* bad = ddsi_serdata_from_ser_iov(sd->type, SDK_DATA, 1, &iov, cut);
+    EXPECT_EQ(bad, nullptr) << "cut at " << cut;
+    if (bad) ddsi_serdata_unref(bad);
+  }
+  ddsi_serdata_unref(sd);
+}
+
+}  // namespace
+}  // namespace rmx::net
