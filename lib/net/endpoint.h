@@ -1,6 +1,8 @@
 // Typed writers and readers over the generated IDL types. Only lib/net includes this.
 #pragma once
 
+#include <dds/ddsi/ddsi_serdata.h>
+
 #include <functional>
 #include <string>
 
@@ -21,8 +23,56 @@ template <> struct Topic<CommandMsg> { using Idl = rmx_Command; static constexpr
 template <> struct Topic<ManifestMsg> { using Idl = rmx_ModelManifest; static constexpr const dds_topic_descriptor_t* kDesc = &rmx_ModelManifest_desc; static constexpr const char* kName = "rmx/ModelManifest2"; };
 template <> struct Topic<ChunkRequestMsg> { using Idl = rmx_ChunkRequest; static constexpr const dds_topic_descriptor_t* kDesc = &rmx_ChunkRequest_desc; static constexpr const char* kName = "rmx/ChunkRequest"; };
 template <> struct Topic<ChunkMsg> { using Idl = rmx_Chunk; static constexpr const dds_topic_descriptor_t* kDesc = &rmx_Chunk_desc; static constexpr const char* kName = "rmx/Chunk"; };
+template <> struct Topic<SharedChunkMsg> { using Idl = rmx_SharedChunk; static constexpr const dds_topic_descriptor_t* kDesc = &rmx_SharedChunk_desc; static constexpr const char* kName = "rmx/SharedChunk"; };
 template <> struct Topic<RevocationMsg> { using Idl = rmx_Revocation; static constexpr const dds_topic_descriptor_t* kDesc = &rmx_Revocation_desc; static constexpr const char* kName = "rmx/Revocation"; };
 template <> struct Topic<ReplyMsg> { using Idl = rmx_Reply; static constexpr const dds_topic_descriptor_t* kDesc = &rmx_Reply_desc; static constexpr const char* kName = "rmx/Reply"; };
+
+// Topics whose samples carry one large byte sequence (a model's payload, a chunk's data). Their
+// readers deserialize it straight into the message's own buffer: one copy of the bytes on receipt
+// instead of two (into Cyclone's sample, then out of it).
+template <typename Msg> struct LargeField { static constexpr bool kHas = false; };
+template <> struct LargeField<core::WireModel> {
+  static constexpr bool kHas = true;
+  static dds_sequence_octet& In(rmx_Model& s) { return s.payload; }
+  static core::Bytes& Out(core::WireModel& m) { return m.payload; }
+};
+template <> struct LargeField<ChunkMsg> {
+  static constexpr bool kHas = true;
+  static dds_sequence_octet& In(rmx_Chunk& s) { return s.data; }
+  static core::Bytes& Out(ChunkMsg& m) { return m.data; }
+};
+template <> struct LargeField<SharedChunkMsg> {
+  static constexpr bool kHas = true;
+  static dds_sequence_octet& In(rmx_SharedChunk& s) { return s.data; }
+  static core::Bytes& Out(SharedChunkMsg& m) { return m.data; }
+};
+
+// Deserializes `sd` (a valid sample of Msg's topic) into a message whose large field is read
+// directly into its own buffer, sized by the serialized sample; false, with nothing leaked, when
+// Cyclone cannot deserialize it. The size must be an upper bound of the field: Cyclone 0.10 writes a
+// sequence longer than a buffer it may not release past its end (ddsi_cdrstream.c,
+// realloc_sequence_buffer_if_needed), and a serialized sample holds its field's bytes.
+template <typename Msg>
+bool FromSerdata(const ddsi_serdata* sd, Msg* out) {
+  using Idl = typename Topic<Msg>::Idl;
+  core::Bytes large(ddsi_serdata_size(sd));
+  Idl s{};
+  dds_sequence_octet& seq = LargeField<Msg>::In(s);
+  seq._buffer = large.data();
+  seq._maximum = uint32_t(large.size());
+  seq._release = false;  // ours: Cyclone writes into it and never frees it
+  const bool read = ddsi_serdata_to_sample(sd, &s, nullptr, nullptr);
+  const bool ours = seq._buffer == large.data();  // else Cyclone allocated one (never, with _maximum > 0)
+  const bool ok = read && ours && seq._length <= large.size();
+  large.resize(ok ? seq._length : 0);
+  if (ours) seq = dds_sequence_octet{};  // else freed below with the rest
+  if (ok) {
+    *out = FromIdl(s);  // everything else, copied
+    LargeField<Msg>::Out(*out) = std::move(large);
+  }
+  dds_sample_free(&s, Topic<Msg>::kDesc, DDS_FREE_CONTENTS);  // what Cyclone allocated: strings, small sequences
+  return ok;
+}
 
 // The sample to hand to dds_write: the IDL struct itself, or the struct inside a holder that owns
 // converted buffers (convert.h).
@@ -85,8 +135,12 @@ class Reader {
   // Takes everything available. `on_data` gets each valid sample; `on_gone` (optional) gets the key
   // of each instance that went NOT_ALIVE (disposed = true when its writer disposed it, false when the
   // writer vanished or lost liveliness).
+  // On topics with a large field (LargeField), `on_bad` (optional) is called for each valid sample
+  // that could not be deserialized, which is then dropped.
   int TakeAll(const std::function<void(Msg&&, const dds_sample_info_t&)>& on_data,
-              const std::function<void(Msg&&, bool disposed)>& on_gone = nullptr) const {
+              const std::function<void(Msg&&, bool disposed)>& on_gone = nullptr,
+              const std::function<void()>& on_bad = nullptr) const {
+    if constexpr (LargeField<Msg>::kHas) return TakeAllLarge(on_data, on_bad);
     constexpr int kBatch = 16;
     int total = 0;
     for (;;) {
@@ -113,6 +167,30 @@ class Reader {
   dds_entity_t get() const { return rd_; }
 
  private:
+  // TakeAll for topics with a large field: the serialized samples, deserialized by FromSerdata.
+  // Invalid samples (an instance's end) are skipped: these topics have no on_gone.
+  int TakeAllLarge(const std::function<void(Msg&&, const dds_sample_info_t&)>& on_data,
+                   const std::function<void()>& on_bad) const {
+    constexpr int kBatch = 16;
+    int total = 0;
+    for (;;) {
+      ddsi_serdata* sd[kBatch];
+      dds_sample_info_t si[kBatch];
+      const int n = dds_takecdr(rd_, sd, kBatch, si, DDS_ANY_STATE);
+      if (n <= 0) break;
+      for (int i = 0; i < n; i++) {
+        Msg m{};
+        const bool ok = si[i].valid_data && FromSerdata(sd[i], &m);
+        if (ok) on_data(std::move(m), si[i]);
+        else if (si[i].valid_data && on_bad) on_bad();
+        ddsi_serdata_unref(sd[i]);
+      }
+      total += n;
+      if (n < kBatch) break;
+    }
+    return total;
+  }
+
   dds_entity_t rd_ = 0;  // owned by the participant
 };
 
