@@ -1,79 +1,22 @@
 #include "learn/replay_learner.h"
 
-#include <spdlog/spdlog.h>
-
 #include <algorithm>
 #include <cctype>
 #include <cmath>
-#include <Eigen/Eigenvalues>
 
-#include "core/cbor.h"
-#include "learn/mlp.h"
 #include "learn/model_checks.h"
-#include "learn/registry.h"
+#include "learn/replay_codec.h"
 
 namespace rmx::learn {
 
 using Eigen::MatrixXd;
 using Eigen::VectorXd;
 
-// The autoencoder is one net (encoder layers, then decoder layers) so that one backward pass trains
-// both; `encoder_layers` says where the code is.
-struct ReplayClass {
-  std::string name;
-  long count = 0;  // |C_l| of its last UPDATE
-  Mlp autoencoder;
-  size_t encoder_layers = 0;
-  Mlp discriminator;  // softmax over {is l, is not l}
-
-  Mlp Part(size_t begin, size_t end) const {
-    std::vector<DenseLayer> l(autoencoder.layers().begin() + long(begin), autoencoder.layers().begin() + long(end));
-    return *Mlp::FromLayers(std::move(l));
-  }
-  Mlp Encoder() const { return Part(0, encoder_layers); }
-  Mlp Decoder() const { return Part(encoder_layers, autoencoder.layers().size()); }
-  long latent() const { return autoencoder.layers()[encoder_layers - 1].w.cols(); }
-
-  // Alg. 1 and 2 decode uniform samples of [-1,1]^Z, but nothing in training makes the codes of a
-  // class fill that cube: a tight cluster may code to a small patch of it, and the decoder's
-  // extrapolation elsewhere would be replayed as the class. So after training, the code is
-  // re-parametrised (exactly: the autoencoder computes the same function) so that the codes of
-  // the class's samples x are whitened to the covariance of U[-1,1]^Z, I/3:
-  //   z' = (z - mu) T,  T = V diag(1/(sqrt(3) sigma_i)),  with cov(z) = V diag(sigma_i^2) V^T,
-  // folded into the encoder's last layer (W T, (b - mu) T) and the decoder's first (T^-1 W, b + mu W).
-  void NormaliseCode(const MatrixXd& x) {
-    const MatrixXd z = Encoder().Forward(x);
-    const Eigen::RowVectorXd mu = z.colwise().mean();
-    const MatrixXd centred = z.rowwise() - mu;
-    const Eigen::SelfAdjointEigenSolver<MatrixXd> eig(centred.transpose() * centred / double(z.rows()));
-    VectorXd sigma = eig.eigenvalues().cwiseMax(0).cwiseSqrt();
-    sigma = sigma.cwiseMax(std::max(kMinCodeSd, kMinRelativeCodeSd * sigma.maxCoeff()));
-    const MatrixXd t = eig.eigenvectors() * (std::sqrt(3.0) * sigma).cwiseInverse().asDiagonal();
-    const MatrixXd t_inv = (std::sqrt(3.0) * sigma).asDiagonal() * eig.eigenvectors().transpose();
-    std::vector<DenseLayer> l = autoencoder.layers();
-    DenseLayer &enc = l[encoder_layers - 1], &dec = l[encoder_layers];
-    enc.w = enc.w * t;
-    enc.b = (enc.b - mu) * t;
-    dec.b = dec.b + mu * dec.w;
-    dec.w = t_inv * dec.w;
-    if (auto net = Mlp::FromLayers(std::move(l)); net.ok()) autoencoder = std::move(*net);
-  }
-
-  static constexpr double kMinCodeSd = 1e-4;          // code units; the code starts O(1)
-  static constexpr double kMinRelativeCodeSd = 1e-3;  // a flat direction is stretched at most 1000x
-};
-
 namespace {
 
-// Payload, schema 1 (CBOR; every weight a binary little-endian matrix, core/cbor.h; nets as
-// learn/mlp.h EncodeMlp):
-//   {"inputs": [dimension names], "labels": [declared labels, maybe none], "updates": UPDATEs so far,
-//    "classes": [{"name", "count": samples it last trained on,
-//                 "encoder": D -> Z, "decoder": Z -> D, "discriminator": D -> 2 (softmax)}]}
-
-constexpr int kMaxHiddenLayers = 16;
 constexpr uint64_t kUpdateSalt = 0x5550444154450000ull;   // "UPDATE"
 constexpr uint64_t kExtractSalt = 0x4558545241435400ull;  // "EXTRACT"
+constexpr int kFillRounds = 4;  // draws of N codes at most, to get N samples past the checks
 
 // splitmix64: decorrelates the seeds of successive operations.
 uint64_t Mix(uint64_t a, uint64_t b) {
@@ -104,182 +47,35 @@ MatrixXd Rows(const core::Dataset& d, const std::vector<long>& rows) {
   return x;
 }
 
-MatrixXd Stack(const std::vector<const MatrixXd*>& parts, long cols) {
-  long n = 0;
-  for (const auto* p : parts) n += p->rows();
-  MatrixXd out(n, cols);
-  long at = 0;
-  for (const auto* p : parts) {
-    out.middleRows(at, p->rows()) = *p;
-    at += p->rows();
-  }
-  return out;
+const ReplayClass* Named(const std::vector<ReplayClass>& classes, const std::string& name) {
+  for (const auto& c : classes)
+    if (c.name == name) return &c;
+  return nullptr;
 }
 
-ReplayClass NewClass(const std::string& name, long dims, const ReplayLearnerOptions& o, Rng& rng) {
-  ReplayClass c;
-  c.name = name;
-  // Encoder D-h1-..-hk-Z and decoder Z-hk-..-h1-D, ReLU inside (§V), linear code and reconstruction
-  // (a ReLU there would cut off half of the code cube and clip the reconstruction at 0).
-  std::vector<int> enc = {int(dims)};
-  enc.insert(enc.end(), o.encoder_hidden.begin(), o.encoder_hidden.end());
-  enc.push_back(o.latent);
-  std::vector<int> dec(enc.rbegin(), enc.rend());
-  const Mlp e(enc, Activation::kRelu, Activation::kLinear, rng);
-  const Mlp d(dec, Activation::kRelu, Activation::kLinear, rng);
-  std::vector<DenseLayer> ae = e.layers();
-  ae.insert(ae.end(), d.layers().begin(), d.layers().end());
-  c.autoencoder = *Mlp::FromLayers(std::move(ae));
-  c.encoder_layers = e.layers().size();
-  std::vector<int> dis = {int(dims)};
-  dis.insert(dis.end(), o.discriminator_hidden.begin(), o.discriminator_hidden.end());
-  dis.push_back(2);
-  c.discriminator = Mlp(dis, Activation::kRelu, Activation::kSoftmax, rng);
-  return c;
-}
-
-// f_l(x) for every row: the discriminator's "is l" probability.
-VectorXd Belief(const ReplayClass& c, const MatrixXd& x) { return c.discriminator.Forward(x).col(0); }
-
-// B_l = {d_l(s) | f_l(d_l(s)) > acceptance, s ∈ S}, |S| = n (Alg. 1 and 2).
-MatrixXd Generate(const ReplayClass& c, int n, double acceptance, Rng& rng) {
-  MatrixXd s(n, c.latent());
-  for (long j = 0; j < s.cols(); j++)
-    for (long i = 0; i < n; i++) s(i, j) = 2 * Uniform01(rng) - 1;
-  const MatrixXd x = c.Decoder().Forward(s);
-  const VectorXd f = Belief(c, x);
-  std::vector<long> keep;
-  for (long i = 0; i < n; i++)
-    if (f[i] > acceptance && x.row(i).allFinite()) keep.push_back(i);
-  MatrixXd out(long(keep.size()), x.cols());
-  for (size_t i = 0; i < keep.size(); i++) out.row(long(i)) = x.row(keep[i]);
-  return out;
-}
-
-double MaxReconstructionError(const ReplayClass& c, const MatrixXd& x) {
-  return (c.autoencoder.Forward(x) - x).rowwise().norm().maxCoeff();
-}
-
-// Alg. 1, the inner loop for one class l against the others k: at most M epochs while some x ∈ C_l
-// is reconstructed worse than δ, each an epoch of Adam on the autoencoder (reconstruction J) and on
-// f_l (cross-entropy I over C_l as "l" and C_k as "not l"). The two nets share no weight, so
-// minimising their sum is minimising each. Returns the epochs run.
-long TrainClass(ReplayClass* c, const MatrixXd& positives, const MatrixXd& negatives, const ReplayLearnerOptions& o,
-                Rng& rng) {
-  const MatrixXd x = Stack({&positives, &negatives}, positives.cols());
-  MatrixXd t = MatrixXd::Zero(x.rows(), 2);
-  t.topRows(positives.rows()).col(0).setOnes();
-  t.bottomRows(negatives.rows()).col(1).setOnes();
-  VectorXd w;
-  if (o.balance && negatives.rows() > 0) {
-    w.resize(x.rows());
-    w.head(positives.rows()).setConstant(double(x.rows()) / (2.0 * double(positives.rows())));
-    w.tail(negatives.rows()).setConstant(double(x.rows()) / (2.0 * double(negatives.rows())));
-  }
-  Adam ae(c->autoencoder, AdamOptions{o.learning_rate}), dis(c->discriminator, AdamOptions{o.learning_rate});
-  long epochs = 0;
-  for (; epochs < o.epochs; epochs++) {
-    if (MaxReconstructionError(*c, positives) <= o.delta) break;
-    TrainEpoch(&c->autoencoder, &ae, positives, positives, Loss::kMeanSquaredError, o.batch_size, rng);
-    TrainEpoch(&c->discriminator, &dis, x, t, Loss::kCrossEntropy, o.batch_size, rng, w);
-  }
-  return epochs;
-}
-
-struct Decoded {
-  std::vector<std::string> inputs, labels;
-  uint64_t updates = 0;
-  std::vector<ReplayClass> classes;
-};
-
-Result<std::vector<std::string>> DistinctNames(const core::Json& j, const std::string& key, bool allow_empty_list) {
-  RMX_ASSIGN_OR_RETURN(std::vector<std::string> names, core::StringsField(j, key));
-  if (!allow_empty_list && names.empty()) return Status::Corrupt("no " + key);
-  for (const auto& n : names)
-    if (n.empty() || std::count(names.begin(), names.end(), n) > 1)
-      return Status::Corrupt(key + " must be distinct, non-empty names");
-  return names;
-}
-
-// kCorrupt naming the class and the problem.
-Result<ReplayClass> DecodeClass(const core::Json& j, long dims) {
-  ReplayClass c;
-  RMX_ASSIGN_OR_RETURN(c.name, core::StringField(j, "name"));
-  if (c.name.empty()) return Status::Corrupt("a class has an empty name");
-  const std::string at = "class '" + c.name + "'";
-  RMX_ASSIGN_OR_RETURN(c.count, core::IntField(j, "count"));
-  if (c.count < 0) return Status::Corrupt(at + ": negative count");
-  Mlp nets[3];
-  const char* keys[3] = {"encoder", "decoder", "discriminator"};
-  for (int i = 0; i < 3; i++) {
-    RMX_ASSIGN_OR_RETURN(const core::Json* nj, core::Field(j, keys[i]));
-    RMX_ASSIGN_OR_RETURN(nets[i], DecodeMlp(*nj, at + " " + keys[i]));
-  }
-  const Mlp &e = nets[0], &d = nets[1], &f = nets[2];
-  if (e.inputs() != dims || d.outputs() != dims || f.inputs() != dims)
-    return Status::Corrupt(at + ": its nets do not take " + std::to_string(dims) + " inputs");
-  if (e.outputs() != d.inputs()) return Status::Corrupt(at + ": the encoder's code does not fit the decoder");
-  if (f.outputs() != 2 || f.output_activation() != Activation::kSoftmax)
-    return Status::Corrupt(at + ": the discriminator must end in a 2-way softmax");
-  std::vector<DenseLayer> ae = e.layers();
-  ae.insert(ae.end(), d.layers().begin(), d.layers().end());
-  c.autoencoder = *Mlp::FromLayers(std::move(ae));
-  c.encoder_layers = e.layers().size();
-  c.discriminator = f;
-  return c;
-}
-
-Result<Decoded> DecodePayload(const core::Bytes& payload) {
-  RMX_ASSIGN_OR_RETURN(core::Json j, core::FromCbor(payload));
-  Decoded d;
-  RMX_ASSIGN_OR_RETURN(d.inputs, DistinctNames(j, "inputs", false));
-  RMX_ASSIGN_OR_RETURN(d.labels, DistinctNames(j, "labels", true));
-  RMX_ASSIGN_OR_RETURN(int64_t updates, core::IntField(j, "updates"));
-  if (updates < 0) return Status::Corrupt("negative updates");
-  d.updates = uint64_t(updates);
-  RMX_ASSIGN_OR_RETURN(const core::Json* cj, core::Field(j, "classes"));
-  if (!cj->is_array()) return Status::Corrupt("classes is not an array");
-  for (const auto& c : *cj) {
-    RMX_ASSIGN_OR_RETURN(ReplayClass rc, DecodeClass(c, long(d.inputs.size())));
-    for (const auto& other : d.classes)
-      if (other.name == rc.name) return Status::Corrupt("class '" + rc.name + "' appears twice");
-    if (!d.labels.empty() && std::find(d.labels.begin(), d.labels.end(), rc.name) == d.labels.end())
-      return Status::Corrupt("class '" + rc.name + "' is not one of its declared labels " + JoinNames(d.labels));
-    d.classes.push_back(std::move(rc));
-  }
-  return d;
+bool Finite(const Mlp& net) {
+  return std::all_of(net.layers().begin(), net.layers().end(),
+                     [](const DenseLayer& l) { return l.w.allFinite() && l.b.allFinite(); });
 }
 
 }  // namespace
 
-Result<std::vector<int>> ParseLayerSizes(const std::string& text, const std::string& option) {
-  std::vector<int> sizes;
-  size_t at = 0;
-  while (at < text.size()) {
-    const size_t comma = std::min(text.find(',', at), text.size());
-    const std::string item = text.substr(at, comma - at);
-    size_t used = 0;
-    long v = 0;
-    try {
-      v = std::stol(item, &used);
-    } catch (const std::exception&) {
-      used = 0;
-    }
-    while (used < item.size() && std::isspace(static_cast<unsigned char>(item[used]))) used++;
-    if (used == 0 || used != item.size() || v < 1 || v > 4096)
-      return Status::InvalidArgument(option + ": '" + item + "' is not a layer size in 1..4096 (write e.g. \"30,30,15\")");
-    sizes.push_back(int(v));
-    at = comma + 1;
-    if (comma + 1 == text.size()) return Status::InvalidArgument(option + ": trailing comma");
-  }
-  if (sizes.size() > size_t(kMaxHiddenLayers))
-    return Status::InvalidArgument(option + ": at most " + std::to_string(kMaxHiddenLayers) + " hidden layers");
-  return sizes;
-}
+// One UPDATE's working sets, per class of `next` (the classes after it: the known ones, then new
+// labels in first-seen order). All rows in raw units.
+struct ReplayLearner::Plan {
+  std::vector<ReplayClass> next;
+  std::vector<bool> fresh;                  // a class made for this UPDATE: its nets read net units already
+  std::vector<MatrixXd> c;                  // C_l: new samples, then the replayed ones outside ε
+  std::vector<std::vector<Origin>> origin;  // per row of C_l: where it came from
+  std::vector<MatrixXd> real;               // real samples to offer the class's reservoir
+  std::vector<long> support_gain;           // real samples the class gains
+  ReplayUpdateTrace trace;
+};
 
 ReplayLearner::ReplayLearner(LearnerContext ctx, ReplayLearnerOptions options)
     : ctx_(std::move(ctx)), options_(std::move(options)), inputs_(ctx_.inputs) {
-  assert(options_.latent >= 1 && options_.samples >= 1 && options_.epochs >= 0 && options_.batch_size >= 1);
+  assert(options_.latent >= 0 && options_.samples >= 1 && options_.epochs >= 0 && options_.batch_size >= 1 &&
+         options_.reservoir >= 0);
 }
 
 ReplayLearner::~ReplayLearner() = default;
@@ -292,7 +88,8 @@ std::vector<std::string> ReplayLearner::Classes() const {
   return out;
 }
 
-MatrixXd ReplayLearner::KeepOutside(const MatrixXd& replayed, const MatrixXd& conflicting, double epsilon) {
+MatrixXd ReplayLearner::KeepOutside(const MatrixXd& replayed, const MatrixXd& conflicting, double epsilon,
+                                     std::vector<long>* kept) {
   assert(replayed.cols() == conflicting.cols() || conflicting.rows() == 0);
   std::vector<long> keep;
   for (long i = 0; i < replayed.rows(); i++) {
@@ -302,10 +99,41 @@ MatrixXd ReplayLearner::KeepOutside(const MatrixXd& replayed, const MatrixXd& co
   }
   MatrixXd out(long(keep.size()), replayed.cols());
   for (size_t i = 0; i < keep.size(); i++) out.row(long(i)) = replayed.row(keep[i]);
+  if (kept) *kept = std::move(keep);
   return out;
 }
 
-Status ReplayLearner::Update(const core::Dataset& data) {
+// The options' sizes; "auto" (kAutoLayers) hidden layers are max(30, 4D)-max(15, 2D), a code size of
+// 0 is a quarter of the inputs, 2..16 (the paper's 2 for RGB).
+ReplayShape ReplayLearner::ShapeFor(long dims) const {
+  auto hidden = [&](const std::vector<int>& spec) {
+    if (spec != kAutoLayers) return spec;
+    return std::vector<int>{int(std::max<long>(30, 4 * dims)), int(std::max<long>(15, 2 * dims))};
+  };
+  ReplayShape s;
+  s.encoder_hidden = hidden(options_.encoder_hidden);
+  s.discriminator_hidden = hidden(options_.discriminator_hidden);
+  s.latent = options_.latent > 0 ? options_.latent : int(std::clamp<long>((dims + 3) / 4, 2, 16));
+  return s;
+}
+
+ReplayDraw ReplayLearner::DrawFor(const ReplayClass& c, bool with_reservoir) const {
+  ReplayDraw d;
+  d.n = options_.samples;
+  // scale_samples: the class replays as many samples as it has real ones behind it, its reservoir's
+  // real samples first, decoded ones for the rest.
+  if (options_.scale_samples)
+    d.n = std::max<long>(0, std::max<long>(d.n, std::min(c.support, kMaxReplay)) - (with_reservoir ? c.reservoir.rows() : 0));
+  d.acceptance = options_.acceptance;
+  d.gaussian_code = options_.gaussian_code;
+  d.mixture_code = options_.code_mixture > 0;
+  d.residual_noise = options_.residual_noise;
+  d.consistent = options_.consistent;
+  d.rounds = options_.scale_samples || options_.consistent ? kFillRounds : 1;  // the paper draws once
+  return d;
+}
+
+Status ReplayLearner::CheckUpdateData(const core::Dataset& data) const {
   RMX_RETURN_IF_ERROR(data.Validate());
   if (data.empty()) return Status::InvalidArgument("UPDATE needs at least one new sample");
   const std::vector<std::string>& inputs = inputs_.empty() ? data.features : inputs_;
@@ -318,78 +146,190 @@ Status ReplayLearner::Update(const core::Dataset& data) {
     if (!options_.labels.empty() && std::find(options_.labels.begin(), options_.labels.end(), label) == options_.labels.end())
       return Status::InvalidArgument("label '" + label + "' is not one of the declared labels " + JoinNames(options_.labels));
   }
-  const long dims = long(inputs.size());
-  Rng rng(Mix(ctx_.seed ^ kUpdateSalt, updates_));
+  return Status::Ok();
+}
 
-  // The classes after this UPDATE: the known ones, then new labels in first-seen order.
+// The classes after an UPDATE on `data`: the known ones, then new labels in first-seen order; with a
+// peer and adopt_classes, a class new to this learner starts from the peer's networks.
+std::vector<ReplayClass> ReplayLearner::NextClasses(const core::Dataset& data, const Peer* peer, Rng& rng,
+                                                    std::vector<bool>* fresh) const {
+  const long dims = data.x.cols();
   std::vector<ReplayClass> next = classes_;
+  fresh->assign(next.size(), false);
   for (long i = 0; i < data.size(); i++) {
     const std::string& label = data.labels[size_t(i)];
-    if (std::none_of(next.begin(), next.end(), [&](const ReplayClass& c) { return c.name == label; }))
-      next.push_back(NewClass(label, dims, options_, rng));
+    if (Named(next, label)) continue;
+    const ReplayClass* theirs = peer && options_.adopt_classes ? Named(peer->classes, label) : nullptr;
+    fresh->push_back(!theirs);
+    if (!theirs) {
+      next.push_back(NewReplayClass(label, dims, ShapeFor(dims), rng));
+      continue;
+    }
+    ReplayClass c = *theirs;
+    c.Rescale(peer->scaler, scaler_);  // every class of `next` reads this learner's scaler
+    c.support = 0, c.reservoir.resize(0, dims), c.reservoir_seen = 0;
+    next.push_back(std::move(c));
   }
-  const size_t n = next.size();
+  return next;
+}
+
+// Alg. 1 up to the training: per class C_l = A_l ∪ {b ∈ B_l | ∀a ∈ A_k, k ≠ l: ||b - a|| > ε},
+// where B_l is what the class replays (decoded samples, then its reservoir). With a peer (a merge),
+// `data` is EXTRACT(peer): its rows are the peer's decoded samples but for those tagged "reservoir",
+// and the support and real samples a class gains are the peer's.
+ReplayLearner::Plan ReplayLearner::PlanUpdate(const core::Dataset& data, const Peer* peer, Rng& rng) const {
+  const long dims = data.x.cols();
+  Plan p;
+  p.next = NextClasses(data, peer, rng, &p.fresh);
+  const size_t n = p.next.size();
   std::vector<std::vector<long>> rows(n);
   for (long i = 0; i < data.size(); i++)
     for (size_t l = 0; l < n; l++)
-      if (next[l].name == data.labels[size_t(i)]) rows[l].push_back(i);
-
-  ReplayUpdateTrace trace;
-  std::vector<MatrixXd> a(n), c(n);
+      if (p.next[l].name == data.labels[size_t(i)]) rows[l].push_back(i);
+  std::vector<MatrixXd> a(n);
   for (size_t l = 0; l < n; l++) a[l] = Rows(data, rows[l]);
   for (size_t l = 0; l < n; l++) {
     ReplayUpdateTrace::PerClass pc;
-    pc.label = next[l].name;
+    pc.label = p.next[l].name;
     pc.new_samples = a[l].rows();
-    MatrixXd b = l < classes_.size() ? Generate(next[l], options_.samples, options_.acceptance, rng) : MatrixXd(0, dims);
-    pc.generated = b.rows();
-    // C_l = A_l ∪ {b ∈ B_l | ∀a ∈ A_k, k ≠ l: ||b - a|| > ε}
+    std::vector<Origin> origin;
+    for (long i : rows[l])
+      origin.push_back(!peer || (!data.context_ids.empty() && data.context_ids[size_t(i)] == kReservoirTag) ? Origin::kReal
+                                                                                                     : Origin::kPeer);
+    MatrixXd b(0, dims);
+    if (l < classes_.size()) {
+      const MatrixXd generated = scaler_.FromNet(GenerateSamples(classes_, l, DrawFor(classes_[l], true), rng));
+      const MatrixXd& own = classes_[l].reservoir.cols() == dims ? classes_[l].reservoir : b;
+      pc.generated = generated.rows();
+      pc.reservoir = own.rows();
+      b = StackRows({&generated, &own}, dims);
+    }
     std::vector<const MatrixXd*> others;
     for (size_t k = 0; k < n; k++)
       if (k != l) others.push_back(&a[k]);
-    pc.kept = KeepOutside(b, Stack(others, dims), options_.epsilon);
+    std::vector<long> kept_rows;
+    pc.kept = KeepOutside(b, StackRows(others, dims), options_.epsilon, &kept_rows);
+    for (long r : kept_rows) origin.push_back(r < pc.generated ? Origin::kOwn : Origin::kReal);
     pc.deleted = b.rows() - pc.kept.rows();
-    c[l] = Stack({&a[l], &pc.kept}, dims);
-    trace.classes.push_back(std::move(pc));
+    p.c.push_back(StackRows({&a[l], &pc.kept}, dims));
+    p.origin.push_back(std::move(origin));
+    const ReplayClass* theirs = peer ? Named(peer->classes, pc.label) : nullptr;
+    p.real.push_back(!peer ? a[l] : theirs ? theirs->reservoir : MatrixXd(0, dims));
+    p.support_gain.push_back(!peer ? a[l].rows() : theirs ? theirs->support : 0);
+    p.trace.classes.push_back(std::move(pc));
   }
+  return p;
+}
 
-  // A class left with no sample was wholly overwritten by other classes' new data: it is dropped
-  // rather than kept with a discriminator that would still claim its old region.
-  std::vector<ReplayClass> kept_classes;
-  std::vector<MatrixXd> kept_c;
-  std::vector<ReplayUpdateTrace::PerClass> kept_trace;
-  for (size_t l = 0; l < n; l++) {
-    if (c[l].rows() == 0) {
-      trace.dropped.push_back(next[l].name);
+// What f_k of a class named `label` should say on the rows of C (all classes' C_l stacked, origin
+// per row): 1 on the class's own rows and 0 elsewhere (Alg. 1); with distill, a decoded row takes the
+// belief of the model that decoded it (this learner before the UPDATE, or the peer), 0 when that
+// model has no such class (distillation, as in generative replay with soft targets).
+VectorXd ReplayLearner::Targets(const std::string& label, const MatrixXd& c, const std::vector<Origin>& origin,
+                                const std::vector<std::string>& row_class, const Peer* peer) const {
+  VectorXd t(c.rows());
+  for (long i = 0; i < c.rows(); i++) t[i] = row_class[size_t(i)] == label ? 1.0 : 0.0;
+  if (!options_.distill) return t;
+  const ReplayClass* own = Named(classes_, label);
+  const ReplayClass* theirs = peer ? Named(peer->classes, label) : nullptr;
+  for (const Origin o : {Origin::kOwn, Origin::kPeer}) {
+    std::vector<long> rows;
+    for (long i = 0; i < c.rows(); i++)
+      if (origin[size_t(i)] == o) rows.push_back(i);
+    if (rows.empty()) continue;
+    const ReplayClass* model = o == Origin::kOwn ? own : theirs;
+    if (!model) {
+      for (long i : rows) t[i] = 0.0;
       continue;
     }
-    kept_classes.push_back(std::move(next[l]));
-    kept_c.push_back(std::move(c[l]));
-    kept_trace.push_back(std::move(trace.classes[l]));
+    MatrixXd x(long(rows.size()), c.cols());
+    for (size_t k = 0; k < rows.size(); k++) x.row(long(k)) = c.row(rows[k]);
+    const VectorXd f = Belief(*model, (o == Origin::kOwn ? scaler_ : peer->scaler).ToNet(x));
+    for (size_t k = 0; k < rows.size(); k++) t[rows[k]] = f[long(k)];
   }
-  for (size_t l = 0; l < kept_classes.size(); l++) {
-    std::vector<const MatrixXd*> negatives;
-    for (size_t k = 0; k < kept_classes.size(); k++)
-      if (k != l) negatives.push_back(&kept_c[k]);
-    kept_trace[l].epochs = TrainClass(&kept_classes[l], kept_c[l], Stack(negatives, dims), options_, rng);
-    if (options_.whiten_code) kept_classes[l].NormaliseCode(kept_c[l]);
-    kept_classes[l].count = kept_c[l].rows();
-  }
-  auto finite = [](const Mlp& net) {
-    return std::all_of(net.layers().begin(), net.layers().end(),
-                       [](const DenseLayer& l) { return l.w.allFinite() && l.b.allFinite(); });
-  };
-  for (const auto& cl : kept_classes)
-    if (!finite(cl.autoencoder) || !finite(cl.discriminator))
-      return Status::Internal("UPDATE diverged (a weight is not finite); learner unchanged");
-  trace.classes = std::move(kept_trace);
+  return t;
+}
 
+// Alg. 1's training of every class on its C_l against the union of the other classes' (after
+// dropping a class left with no sample: it was wholly overwritten by other classes' new data, and its
+// discriminator would still claim its old region). Commits to the learner only when every weight is
+// finite; kInternal otherwise.
+Status ReplayLearner::TrainPlan(Plan* p, const Peer* peer, Rng& rng) {
+  const long dims = long(inputs_.size());
+  Plan kept;
+  for (size_t l = 0; l < p->next.size(); l++) {
+    if (p->c[l].rows() == 0) {
+      kept.trace.dropped.push_back(p->next[l].name);
+      continue;
+    }
+    kept.next.push_back(std::move(p->next[l]));
+    kept.fresh.push_back(p->fresh[l]);
+    kept.c.push_back(std::move(p->c[l]));
+    kept.origin.push_back(std::move(p->origin[l]));
+    kept.real.push_back(std::move(p->real[l]));
+    kept.support_gain.push_back(p->support_gain[l]);
+    kept.trace.classes.push_back(std::move(p->trace.classes[l]));
+  }
+  std::vector<const MatrixXd*> all;
+  std::vector<Origin> origin;
+  std::vector<std::string> row_class;
+  std::vector<long> begin;
+  for (size_t l = 0; l < kept.c.size(); l++) {
+    begin.push_back(long(row_class.size()));
+    all.push_back(&kept.c[l]);
+    origin.insert(origin.end(), kept.origin[l].begin(), kept.origin[l].end());
+    row_class.insert(row_class.end(), size_t(kept.c[l].rows()), kept.next[l].name);
+  }
+  const MatrixXd c = StackRows(all, dims);
+  const ReplayScaler to = options_.normalise ? ReplayScaler::Fit(c) : scaler_;
+  const MatrixXd z = to.ToNet(c);
+  std::vector<VectorXd> targets;
+  for (size_t l = 0; l < kept.next.size(); l++) {
+    targets.push_back(Targets(kept.next[l].name, c, origin, row_class, peer));
+    double sum = 0;
+    long n = 0;
+    for (long i = begin[l]; i < begin[l] + kept.c[l].rows(); i++)
+      if (origin[size_t(i)] == Origin::kOwn) sum += targets[l][i], n++;
+    kept.trace.classes[l].mean_target = n ? sum / double(n) : NAN;
+  }
+  for (size_t l = 0; l < kept.next.size(); l++) {
+    ReplayClass& cl = kept.next[l];
+    if (!kept.fresh[l]) cl.Rescale(scaler_, to);  // a fresh class's initial weights are for net units
+    const MatrixXd own = z.middleRows(begin[l], kept.c[l].rows());
+    kept.trace.classes[l].epochs = TrainReplayClass(&cl, z, targets[l], begin[l], own.rows(), to, options_, rng);
+    if (options_.whiten_code) cl.WhitenCode(own);
+    cl.FitResidual(own);
+    cl.FitCodeMixture(own, options_.code_mixture, rng);
+    cl.count = own.rows();
+    cl.support += kept.support_gain[l];
+    cl.OfferToReservoir(kept.real[l], options_.reservoir, rng);
+    if (options_.reservoir == 0) cl.reservoir.resize(0, dims), cl.reservoir_seen = 0;
+    if (!Finite(cl.autoencoder) || !Finite(cl.discriminator) || !cl.residual.allFinite())
+      return Status::Internal("UPDATE diverged (a weight is not finite); learner unchanged");
+  }
+  scaler_ = to;
+  classes_ = std::move(kept.next);
+  trace_ = std::move(kept.trace);
+  return Status::Ok();
+}
+
+Status ReplayLearner::UpdateWith(const core::Dataset& data, const Peer* peer) {
+  RMX_RETURN_IF_ERROR(CheckUpdateData(data));
+  Rng rng(Mix(ctx_.seed ^ kUpdateSalt, updates_));
+  Plan plan = PlanUpdate(data, peer, rng);
+  const std::vector<std::string> inputs = inputs_.empty() ? data.features : inputs_;
+  const std::vector<std::string> before = inputs_;
   inputs_ = inputs;
-  classes_ = std::move(kept_classes);
-  trace_ = std::move(trace);
+  Status s = TrainPlan(&plan, peer, rng);
+  if (!s.ok()) {
+    inputs_ = before;
+    return s;
+  }
   updates_++;
   return Status::Ok();
 }
+
+Status ReplayLearner::Update(const core::Dataset& data) { return UpdateWith(data, nullptr); }
 
 Status ReplayLearner::Train(const core::Dataset& batch) {
   RMX_RETURN_IF_ERROR(batch.Validate());
@@ -419,16 +359,22 @@ Status ReplayLearner::Train(const core::Dataset& batch) {
 core::Dataset ReplayLearner::Extract(uint64_t seed) const {
   core::Dataset d;
   d.features = inputs_;
-  d.x.resize(0, long(inputs_.size()));
+  const long dims = long(inputs_.size());
   Rng rng(seed);
   std::vector<MatrixXd> parts;
-  for (const auto& c : classes_) {
-    parts.push_back(Generate(c, options_.samples, options_.acceptance, rng));
+  for (size_t l = 0; l < classes_.size(); l++) {
+    const ReplayClass& c = classes_[l];
+    parts.push_back(scaler_.FromNet(GenerateSamples(classes_, l, DrawFor(c, options_.share_reservoir), rng)));
     d.labels.insert(d.labels.end(), size_t(parts.back().rows()), c.name);
+    d.context_ids.insert(d.context_ids.end(), size_t(parts.back().rows()), "");
+    if (!options_.share_reservoir || c.reservoir.rows() == 0 || c.reservoir.cols() != dims) continue;
+    parts.push_back(c.reservoir);
+    d.labels.insert(d.labels.end(), size_t(c.reservoir.rows()), c.name);
+    d.context_ids.insert(d.context_ids.end(), size_t(c.reservoir.rows()), kReservoirTag);
   }
   std::vector<const MatrixXd*> ptrs;
   for (const auto& p : parts) ptrs.push_back(&p);
-  d.x = Stack(ptrs, long(inputs_.size()));
+  d.x = StackRows(ptrs, dims);
   return d;
 }
 
@@ -446,11 +392,11 @@ Status ReplayLearner::CheckObservation(const core::Observation& obs) const {
 
 Result<core::Prediction> ReplayLearner::Predict(const core::Observation& obs) const {
   RMX_RETURN_IF_ERROR(CheckObservation(obs));
-  const MatrixXd x = obs.x.transpose();
+  const MatrixXd z = scaler_.ToNet(obs.x.transpose());
   core::Prediction p;
   double best = -1;
   for (const auto& c : classes_) {
-    const double f = Belief(c, x)[0];
+    const double f = Belief(c, z)[0];
     p.scores.emplace_back(c.name, f);
     if (f > best) best = f, p.label = c.name;  // F(x) = argmax_l f_l(x) (§IV)
   }
@@ -460,27 +406,18 @@ Result<core::Prediction> ReplayLearner::Predict(const core::Observation& obs) co
 
 Result<core::Model> ReplayLearner::Snapshot() const {
   if (inputs_.empty()) return Status::FailedPrecondition("replay learner '" + ctx_.name + "' has no feature space yet");
-  core::Json classes = core::Json::array();
-  for (const auto& c : classes_)
-    classes.push_back({{"name", c.name},
-                       {"count", c.count},
-                       {"encoder", EncodeMlp(c.Encoder())},
-                       {"decoder", EncodeMlp(c.Decoder())},
-                       {"discriminator", EncodeMlp(c.discriminator)}});
-  const core::Json payload = {
-      {"inputs", inputs_}, {"labels", options_.labels}, {"updates", updates_}, {"classes", std::move(classes)}};
   core::Model m;
   m.kind = std::string(kReplayKind);
   m.schema = kReplaySchema;
   m.feature_space = inputs_;
   m.provenance = provenance_;
-  m.payload = core::ToCbor(payload);
+  m.payload = EncodeReplayPayload({inputs_, options_.labels, updates_, scaler_, classes_});
   return m;
 }
 
 Status ReplayLearner::Restore(const core::Model& model) {
   RMX_RETURN_IF_ERROR(CheckKindAndSchema(model, kReplayKind, kReplaySchema));
-  auto decoded = DecodePayload(model.payload);
+  auto decoded = DecodeReplayPayload(model.payload, model.schema);
   if (!decoded.ok()) return decoded.status().Annotate("replay model");
   if (decoded->inputs != model.feature_space)
     return Status::Corrupt("replay model: payload inputs " + JoinNames(decoded->inputs) + " differ from its feature space " +
@@ -493,6 +430,7 @@ Status ReplayLearner::Restore(const core::Model& model) {
                                    JoinNames(options_.labels));
   if (options_.labels.empty()) options_.labels = decoded->labels;
   inputs_ = std::move(decoded->inputs);
+  scaler_ = std::move(decoded->scaler);
   classes_ = std::move(decoded->classes);
   updates_ = decoded->updates;
   provenance_ = model.provenance;
@@ -500,17 +438,8 @@ Status ReplayLearner::Restore(const core::Model& model) {
   return Status::Ok();
 }
 
-Result<MergeReport> ReplayLearner::Merge(const core::Model& peer, const core::Mapping& mapping) {
-  const std::string id = core::ModelId(peer.owner, peer.learner, peer.version);
-  bool identity = mapping.scalars.empty();
-  for (const auto& [from, to] : mapping.pairs) identity &= from == to;
-  if (!identity)
-    return Status::InvalidArgument("replay models merge only under the identity mapping, not " + mapping.Id());
-  LearnerContext scratch_ctx;
-  scratch_ctx.name = peer.learner;
-  ReplayLearner source(scratch_ctx, options_);
-  source.options_.labels.clear();  // the peer's own declaration, from its payload
-  RMX_RETURN_IF_ERROR(source.Restore(peer).Annotate("peer model " + id));
+// kInvalidArgument when the restored peer `source` cannot merge into this learner (see Merge).
+Status ReplayLearner::CheckPeer(const ReplayLearner& source, const std::string& id) const {
   if (!inputs_.empty() && source.inputs_ != inputs_)
     return Status::InvalidArgument("peer model " + id + " is in the feature space " + JoinNames(source.inputs_) +
                                    ", this learner in " + JoinNames(inputs_));
@@ -529,7 +458,21 @@ Result<MergeReport> ReplayLearner::Merge(const core::Model& peer, const core::Ma
         return Status::InvalidArgument("peer model " + id + " has the label '" + c.name + "' where this learner has '" +
                                        o + "'");
   }
+  return Status::Ok();
+}
 
+Result<MergeReport> ReplayLearner::Merge(const core::Model& peer, const core::Mapping& mapping) {
+  const std::string id = core::ModelId(peer.owner, peer.learner, peer.version);
+  bool identity = mapping.scalars.empty();
+  for (const auto& [from, to] : mapping.pairs) identity &= from == to;
+  if (!identity)
+    return Status::InvalidArgument("replay models merge only under the identity mapping, not " + mapping.Id());
+  LearnerContext scratch_ctx;
+  scratch_ctx.name = peer.learner;
+  ReplayLearner source(scratch_ctx, options_);
+  source.options_.labels.clear();  // the peer's own declaration, from its payload
+  RMX_RETURN_IF_ERROR(source.Restore(peer).Annotate("peer model " + id));
+  RMX_RETURN_IF_ERROR(CheckPeer(source, id));
   MergeReport report;
   if (!source.Trained()) {
     report.summary = "peer model " + id + " has no trained class: nothing to merge";
@@ -542,7 +485,8 @@ Result<MergeReport> ReplayLearner::Merge(const core::Model& peer, const core::Ma
     report.summary = "no sample decoded from peer model " + id + " passed its discriminators: nothing to merge";
     return report;
   }
-  RMX_RETURN_IF_ERROR(Update(extracted).Annotate("merge " + id));
+  const Peer from{source.scaler_, source.classes_};
+  RMX_RETURN_IF_ERROR(UpdateWith(extracted, &from).Annotate("merge " + id));
   merges_++;
 
   core::Provenance p = provenance_;
@@ -567,86 +511,14 @@ LearnerStats ReplayLearner::Stats() const {
   LearnerStats s;
   for (const auto& c : classes_) s.trained_instances += c.count;
   s.train_calls = train_calls_;
-  long generated = 0, deleted = 0;
+  long generated = 0, deleted = 0, reservoir = 0;
   for (const auto& c : trace_.classes) generated += c.generated, deleted += c.deleted;
+  for (const auto& c : classes_) reservoir += c.reservoir.rows();
   s.figures = {{"classes", double(classes_.size())},  {"updates", double(updates_)},
                {"merges", double(merges_)},           {"last_generated", double(generated)},
-               {"last_deleted", double(deleted)},     {"skipped_rows", double(skipped_rows_)}};
+               {"last_deleted", double(deleted)},     {"skipped_rows", double(skipped_rows_)},
+               {"reservoir_rows", double(reservoir)}};
   return s;
-}
-
-KindInfo ReplayLearnerKind() {
-  KindInfo k;
-  k.kind = std::string(kReplayKind);
-  k.description = "per-class autoencoders and discriminators merged by generative replay with deletion "
-                  "(ENSGENDEL, Szadkowski et al. 2020)";
-  k.schema = kReplaySchema;
-  const ReplayLearnerOptions d;
-  // clang-format off
-  k.options = {
-      {"discriminator_hidden", core::OptionType::kString, std::string("30,30,15"),
-       "hidden layer sizes of each class's discriminator (inputs-...-2)", 0, 0, {}},
-      {"encoder_hidden", core::OptionType::kString, std::string("30,30,15"),
-       "hidden layer sizes of each class's encoder (inputs-...-latent); the decoder mirrors them", 0, 0, {}},
-      {"latent", core::OptionType::kInt, int64_t{d.latent}, "size Z of the autoencoder's code", 1, 64, {}},
-      {"learning_rate", core::OptionType::kNumber, d.learning_rate, "Adam's learning rate", 1e-9, 1, {}},
-      {"delta", core::OptionType::kNumber, d.delta,
-       "delta: a class stops training once every sample is reconstructed within it", 0, 1e9, {}},
-      {"samples", core::OptionType::kInt, int64_t{d.samples},
-       "N: latent samples drawn per class to replay and to extract", 1, 1e6, {}},
-      {"epochs", core::OptionType::kInt, int64_t{d.epochs}, "M: at most this many epochs per class and update", 0, 1e6, {}},
-      {"epsilon", core::OptionType::kNumber, d.epsilon,
-       "epsilon: replayed samples this close to new data of another class are deleted", 0, 1e9, {}},
-      {"acceptance", core::OptionType::kNumber, d.acceptance,
-       "a decoded sample is replayed or extracted when its discriminator exceeds this", 0, 0.999999, {}},
-      {"batch_size", core::OptionType::kInt, int64_t{d.batch_size}, "rows per Adam step", 1, 65536, {}},
-      {"balance", core::OptionType::kBool, d.balance,
-       "weight each discriminator's positives and negatives equally (many classes)", 0, 0, {}},
-      {"whiten_code", core::OptionType::kBool, d.whiten_code,
-       "after training, re-parametrise each class's code so that its samples' codes fill [-1,1]^Z, the cube "
-       "replay and extraction sample (off: the paper's literal generator)", 0, 0, {}},
-      {"labels", core::OptionType::kString, std::string(),
-       "comma-separated label set; a label outside it is refused in training and merging (empty: any)", 0, 0, {}},
-  };
-  // clang-format on
-  k.create = [](const LearnerContext& ctx, const core::Options& o) -> std::unique_ptr<Learner> {
-    ReplayLearnerOptions opts;
-    auto disc = ParseLayerSizes(o.GetString("discriminator_hidden"), "discriminator_hidden");
-    auto enc = ParseLayerSizes(o.GetString("encoder_hidden"), "encoder_hidden");
-    for (const auto* r : {&disc, &enc})
-      if (!r->ok()) {
-        // Registry::Create can only say "failed to create"; this names the option.
-        spdlog::error("replay learner {}: {}", ctx.name, r->status().message());
-        return nullptr;
-      }
-    opts.discriminator_hidden = *disc;
-    opts.encoder_hidden = *enc;
-    opts.latent = int(o.GetInt("latent"));
-    opts.learning_rate = o.GetNumber("learning_rate");
-    opts.delta = o.GetNumber("delta");
-    opts.samples = int(o.GetInt("samples"));
-    opts.epochs = int(o.GetInt("epochs"));
-    opts.epsilon = o.GetNumber("epsilon");
-    opts.acceptance = o.GetNumber("acceptance");
-    opts.batch_size = int(o.GetInt("batch_size"));
-    opts.balance = o.GetBool("balance");
-    opts.whiten_code = o.GetBool("whiten_code");
-    const std::string labels = o.GetString("labels");
-    for (size_t at = 0; at < labels.size();) {
-      const size_t comma = std::min(labels.find(',', at), labels.size());
-      std::string item = labels.substr(at, comma - at);
-      item.erase(0, item.find_first_not_of(' '));
-      item.erase(item.find_last_not_of(' ') + 1);
-      if (item.empty() || std::count(opts.labels.begin(), opts.labels.end(), item)) {
-        spdlog::error("replay learner {}: labels: '{}' must be distinct, non-empty names", ctx.name, labels);
-        return nullptr;
-      }
-      opts.labels.push_back(item);
-      at = comma + 1;
-    }
-    return std::make_unique<ReplayLearner>(ctx, std::move(opts));
-  };
-  return k;
 }
 
 }  // namespace rmx::learn

@@ -41,7 +41,21 @@ core::Dataset Join(core::Dataset a, const core::Dataset& b) {
   return a;
 }
 
-ReplayLearner Make(std::vector<std::string> inputs = {"r", "g", "b"}, ReplayLearnerOptions o = {}, uint64_t seed = 1) {
+// The paper's settings (§V), which the tests of Alg. 1 and 2 below check; the defaults differ
+// (measured in docs/results/replay.md) and have tests of their own.
+ReplayLearnerOptions Paper() {
+  ReplayLearnerOptions o;
+  o.discriminator_hidden = o.encoder_hidden = {30, 30, 15};
+  o.latent = 2;
+  o.epochs = 10;
+  o.generator_epochs = 0;
+  o.acceptance = 0.9;
+  o.normalise = o.gaussian_code = o.residual_noise = o.scale_samples = o.distill = false;
+  o.reservoir = 0;
+  return o;
+}
+
+ReplayLearner Make(std::vector<std::string> inputs = {"r", "g", "b"}, ReplayLearnerOptions o = Paper(), uint64_t seed = 1) {
   LearnerContext ctx;
   ctx.robot_id = "robot-a";
   ctx.name = "terrain";
@@ -102,19 +116,31 @@ const ReplayLearner& RedEasyBlackHard() {
   return *l;
 }
 
-TEST(ReplayKind, DefaultsAreThePapers) {
+TEST(ReplayKind, DefaultsAreThoseMeasuredOnRealDataAndThePapersWhereTheyServe) {
   const KindInfo k = ReplayLearnerKind();
   EXPECT_EQ(k.kind, "replay");
   auto o = core::ResolveOptions(k.options, {});
   ASSERT_TRUE(o.ok()) << o.status().ToString();
-  EXPECT_EQ(o->GetString("discriminator_hidden"), "30,30,15");
-  EXPECT_EQ(o->GetString("encoder_hidden"), "30,30,15");
-  EXPECT_EQ(o->GetInt("latent"), 2);
+  // The paper's (§V), kept:
   EXPECT_DOUBLE_EQ(o->GetNumber("learning_rate"), 0.001);
   EXPECT_DOUBLE_EQ(o->GetNumber("delta"), 0.002);
   EXPECT_EQ(o->GetInt("samples"), 200);
-  EXPECT_EQ(o->GetInt("epochs"), 10);
   EXPECT_DOUBLE_EQ(o->GetNumber("epsilon"), 0.1);
+  // Changed for many classes and real data (docs/results/replay.md, ablations):
+  EXPECT_EQ(o->GetString("discriminator_hidden"), "auto");
+  EXPECT_EQ(o->GetString("encoder_hidden"), "auto");
+  EXPECT_EQ(o->GetInt("latent"), 0);
+  EXPECT_EQ(o->GetInt("epochs"), 20);
+  EXPECT_EQ(o->GetInt("generator_epochs"), 50);
+  EXPECT_DOUBLE_EQ(o->GetNumber("acceptance"), 0.5);
+  for (const char* on : {"normalise", "gaussian_code", "residual_noise", "scale_samples", "distill"})
+    EXPECT_TRUE(o->GetBool(on)) << on;
+  for (const char* off : {"consistent", "adopt_classes", "balance", "share_reservoir"}) EXPECT_FALSE(o->GetBool(off)) << off;
+  EXPECT_EQ(o->GetInt("reservoir"), 1000);
+  const ReplayLearnerOptions d;  // the struct's defaults are the kind's
+  EXPECT_EQ(d.discriminator_hidden, kAutoLayers);
+  EXPECT_EQ(d.reservoir, 1000);
+  EXPECT_TRUE(d.distill);
   LearnerContext ctx;
   ctx.name = "t";
   EXPECT_NE(k.create(ctx, *o), nullptr);
@@ -136,6 +162,7 @@ TEST(ReplayKind, IsRegisteredAmongTheBuiltinKinds) {
 TEST(ParseLayerSizes, AcceptsCommaSeparatedPositiveSizes) {
   EXPECT_EQ(*ParseLayerSizes("30,30,15", "h"), (std::vector<int>{30, 30, 15}));
   EXPECT_EQ(*ParseLayerSizes(" 8, 4", "h"), (std::vector<int>{8, 4}));
+  EXPECT_EQ(*ParseLayerSizes("auto", "h"), kAutoLayers);
   EXPECT_TRUE(ParseLayerSizes("", "h")->empty());
   for (const char* bad : {"30,,15", "a", "0", "30,", "5x", "-3"}) {
     auto r = ParseLayerSizes(bad, "encoder_hidden");
@@ -153,7 +180,7 @@ TEST(ReplayLearner, NetsHaveThePapersSizesGeneralisedToTheInputs) {
   EXPECT_EQ(Sizes(j["classes"][0]["encoder"]), (std::vector<int>{3, 30, 30, 15, 2}));
   EXPECT_EQ(Sizes(j["classes"][0]["decoder"]), (std::vector<int>{2, 15, 30, 30, 3}));
 
-  ReplayLearnerOptions o;
+  ReplayLearnerOptions o = Paper();
   o.samples = 20;
   o.epochs = 1;
   ReplayLearner five = Make({"a", "b", "c", "d", "e"}, o);
@@ -197,7 +224,7 @@ TEST(ReplayLearner, TrainRefusesWrongFeaturesUnusableRowsAndUndeclaredLabels) {
   core::Dataset unlabelled = Cluster(kRed, "", 5, 1);
   EXPECT_EQ(l.Train(unlabelled).code(), Code::kInvalidArgument);
   EXPECT_FALSE(l.Trained());
-  ReplayLearnerOptions o;
+  ReplayLearnerOptions o = Paper();
   o.labels = {"hard", "easy"};
   ReplayLearner declared = Make({"r", "g", "b"}, o);
   EXPECT_EQ(declared.Train(Cluster(kRed, "muddy", 5, 1)).code(), Code::kInvalidArgument);
@@ -278,7 +305,6 @@ TEST(ReplayLearner, UpdateDeletesReplayedSamplesNearConflictingNewDataAndFollows
 TEST(ReplayLearner, UpdateDropsAClassWhoseEverySampleWasOverwritten) {
   ReplayLearner l = Make();
   ASSERT_TRUE(l.Train(Cluster(kRed, "easy", 150, 1)).ok());
-  ReplayLearnerOptions wide;
   ASSERT_TRUE(l.Train(Cluster(kRed, "hard", 300, 2)).ok());
   const ReplayUpdateTrace& t = l.LastUpdate();
   // Every replayed "easy" sample lies within ε of the new red "hard" data, unless the decoder
@@ -330,7 +356,7 @@ TEST(ReplayLearner, UpdateAddsAClassWithoutForgettingTheOthers) {
 
 TEST(ReplayLearner, WhiteningTheCodeKeepsTheAutoencodersFunctionAndFillsTheSampledCube) {
   const core::Dataset d = Join(Cluster(kRed, "easy", 200, 1), Cluster(kWhite, "easy", 100, 2));
-  ReplayLearnerOptions literal;
+  ReplayLearnerOptions literal = Paper();
   literal.whiten_code = false;
   ReplayLearner a = Make(), b = Make({"r", "g", "b"}, literal);
   ASSERT_TRUE(a.Train(d).ok());
@@ -352,7 +378,8 @@ TEST(ReplayLearner, WhiteningTheCodeKeepsTheAutoencodersFunctionAndFillsTheSampl
 
 TEST(ReplayLearner, SameSeedSameModelOtherSeedOtherModel) {
   const core::Dataset d = Join(Cluster(kRed, "easy", 60, 1), Cluster(kBlack, "hard", 60, 2));
-  ReplayLearner a = Make({"r", "g", "b"}, {}, 9), b = Make({"r", "g", "b"}, {}, 9), c = Make({"r", "g", "b"}, {}, 10);
+  ReplayLearner a = Make({"r", "g", "b"}, Paper(), 9), b = Make({"r", "g", "b"}, Paper(), 9),
+                c = Make({"r", "g", "b"}, Paper(), 10);
   for (ReplayLearner* l : {&a, &b, &c}) {
     ASSERT_TRUE(l->Train(d).ok());
     ASSERT_TRUE(l->Train(Cluster(kWhite, "easy", 60, 3)).ok());
@@ -368,7 +395,7 @@ TEST(ReplayLearner, SnapshotRoundTripGivesIdenticalPredictionsOnAScratchLearner)
   EXPECT_EQ(m.kind, "replay");
   EXPECT_EQ(m.schema, kReplaySchema);
   EXPECT_EQ(m.feature_space, (std::vector<std::string>{"r", "g", "b"}));
-  ReplayLearnerOptions other;  // the restoring learner's options do not matter
+  ReplayLearnerOptions other = Paper();  // the restoring learner's options do not matter
   other.latent = 5;
   other.encoder_hidden = {4};
   ReplayLearner scratch = Make({}, other);
@@ -437,7 +464,7 @@ TEST(ReplayLearner, MergeAddsThePeersClassAndRecordsProvenance) {
   // ADD: the target knows red is easy, the source that black is hard.
   ReplayLearner target = Make();
   ASSERT_TRUE(target.Train(Cluster(kRed, "easy", 150, 1)).ok());
-  ReplayLearner source = Make({"r", "g", "b"}, {}, 2);
+  ReplayLearner source = Make({"r", "g", "b"}, Paper(), 2);
   ASSERT_TRUE(source.Train(Cluster(kBlack, "hard", 150, 2)).ok());
   core::Model peer = Snap(source, "robot-b", 3);
   peer.provenance.chain_depth = 2;
@@ -515,7 +542,7 @@ TEST(ReplayLearner, MergeRefusesMismatchesWithTheReasonAndStaysUnchanged) {
   renaming.pairs = {{"hard", "easy"}};
   refused(Snap(RedEasyBlackHard()), renaming, "identity mapping");
 
-  ReplayLearnerOptions declared;
+  ReplayLearnerOptions declared = Paper();
   declared.labels = {"hard", "easy"};
   ReplayLearner strict = Make({"r", "g", "b"}, declared);
   ASSERT_TRUE(strict.Train(Cluster(kRed, "hard", 50, 1)).ok());
@@ -523,12 +550,12 @@ TEST(ReplayLearner, MergeRefusesMismatchesWithTheReasonAndStaysUnchanged) {
   ASSERT_TRUE(muddy.Train(Cluster(kBlack, "muddy", 50, 2)).ok());
   auto r = strict.Merge(Snap(muddy), core::Mapping::Identity());
   EXPECT_EQ(r.status().code(), Code::kInvalidArgument);
-  ReplayLearnerOptions swapped;
+  ReplayLearnerOptions swapped = Paper();
   swapped.labels = {"easy", "hard"};  // the same set in another order merges
   ReplayLearner same_set = Make({"r", "g", "b"}, swapped);
   ASSERT_TRUE(same_set.Train(Cluster(kBlack, "easy", 50, 2)).ok());
   EXPECT_TRUE(strict.Merge(Snap(same_set), core::Mapping::Identity()).ok());
-  ReplayLearnerOptions three;
+  ReplayLearnerOptions three = Paper();
   three.labels = {"hard", "easy", "muddy"};
   ReplayLearner other_set = Make({"r", "g", "b"}, three);
   ASSERT_TRUE(other_set.Train(Cluster(kBlack, "hard", 50, 2)).ok());
@@ -547,7 +574,7 @@ TEST(ReplayLearner, MergeRefusesMismatchesWithTheReasonAndStaysUnchanged) {
 
 TEST(ReplayLearner, MergeIsDeterministicForTheSeed) {
   auto merged = [](uint64_t seed) {
-    ReplayLearner t = Make({"r", "g", "b"}, {}, seed);
+    ReplayLearner t = Make({"r", "g", "b"}, Paper(), seed);
     EXPECT_TRUE(t.Train(Cluster(kWhite, "easy", 80, 1)).ok());
     EXPECT_TRUE(t.Merge(Snap(RedEasyBlackHard()), core::Mapping::Identity()).ok());
     return t.Snapshot()->payload;
@@ -562,6 +589,279 @@ TEST(ReplayLearner, StatsCountClassesUpdatesAndSamples) {
   EXPECT_EQ(s.trained_instances, 300);  // no replay in the first UPDATE: C_l = A_l
   EXPECT_EQ(s.figures[0], (std::pair<std::string, double>{"classes", 2}));
   EXPECT_EQ(s.figures[1], (std::pair<std::string, double>{"updates", 1}));
+}
+
+// ---- beyond the paper: many classes and real data ------------------------------------------
+
+// Small and quick versions of the defaults.
+ReplayLearnerOptions Quick() {
+  ReplayLearnerOptions o;
+  o.epochs = 4;
+  o.generator_epochs = 8;
+  return o;
+}
+
+// n rows of `dims` features around `centre` (sd .3 per feature), labelled `label`.
+core::Dataset Blob(const VectorXd& centre, const std::string& label, int n, uint64_t seed) {
+  Rng rng(seed);
+  core::Dataset d;
+  for (long j = 0; j < centre.size(); j++) d.features.push_back("f" + std::to_string(j));
+  d.x.resize(n, centre.size());
+  for (int i = 0; i < n; i++)
+    for (long j = 0; j < centre.size(); j++) d.x(i, j) = centre[j] + .3 * (Uniform01(rng) + Uniform01(rng) - 1) * 2.45;
+  d.labels.assign(size_t(n), label);
+  return d;
+}
+
+TEST(ReplayScaler, StandardisesAndUndoesIt) {
+  MatrixXd x(4, 2);
+  x << 1, 10, 3, 10, 5, 10, 7, 10;  // the second feature has no spread: scale 1
+  const ReplayScaler s = ReplayScaler::Fit(x);
+  EXPECT_DOUBLE_EQ(s.mean[0], 4);
+  EXPECT_DOUBLE_EQ(s.scale[0], std::sqrt(5.0));
+  EXPECT_DOUBLE_EQ(s.scale[1], 1);
+  EXPECT_LT((s.FromNet(s.ToNet(x)) - x).cwiseAbs().maxCoeff(), 1e-12);
+  EXPECT_NEAR(s.ToNet(x).col(0).mean(), 0, 1e-12);
+  EXPECT_EQ(ReplayScaler().ToNet(x), x);  // empty = identity (schema 1)
+}
+
+TEST(ReplayClass, RescaleKeepsEveryNetsFunctionOfRawInputs) {
+  Rng rng(3);
+  ReplayShape shape;
+  shape.encoder_hidden = {6};
+  shape.discriminator_hidden = {5, 4};
+  ReplayClass c = NewReplayClass("a", 3, shape, rng);
+  c.residual = Eigen::RowVector3d(.1, .2, .3);
+  MatrixXd x(5, 3);
+  x << 1, 2, 3, -1, 0, 2, 4, 4, 4, .5, -2, 1, 0, 0, 0;
+  ReplayScaler from = ReplayScaler::Fit(x), to;
+  to.mean = Eigen::RowVector3d(5, -1, 2);
+  to.scale = Eigen::RowVector3d(2, .5, 4);
+  const MatrixXd f0 = c.discriminator.Forward(from.ToNet(x));
+  const MatrixXd r0 = from.FromNet(c.autoencoder.Forward(from.ToNet(x)));
+  const Eigen::RowVectorXd residual_raw = c.residual.array() * from.scale.array();
+  c.Rescale(from, to);
+  EXPECT_LT((c.discriminator.Forward(to.ToNet(x)) - f0).cwiseAbs().maxCoeff(), 1e-9);
+  EXPECT_LT((to.FromNet(c.autoencoder.Forward(to.ToNet(x))) - r0).cwiseAbs().maxCoeff(), 1e-9);
+  EXPECT_LT(((c.residual.array() * to.scale.array()).matrix() - residual_raw).cwiseAbs().maxCoeff(), 1e-12);
+}
+
+TEST(ReplayClass, ReservoirSamplingKeepsAtMostItsCapacityOfOfferedRows) {
+  ReplayClass c;
+  Rng rng(5);
+  MatrixXd x(100, 1);
+  for (long i = 0; i < 100; i++) x(i, 0) = double(i);
+  c.OfferToReservoir(x.topRows(30), 50, rng);
+  EXPECT_EQ(c.reservoir.rows(), 30);  // under capacity: every row, in order
+  EXPECT_EQ(c.reservoir(29, 0), 29);
+  c.OfferToReservoir(x.bottomRows(70), 50, rng);
+  EXPECT_EQ(c.reservoir.rows(), 50);
+  EXPECT_EQ(c.reservoir_seen, 100);
+  std::vector<double> kept(c.reservoir.data(), c.reservoir.data() + 50);
+  std::sort(kept.begin(), kept.end());
+  EXPECT_TRUE(std::adjacent_find(kept.begin(), kept.end()) == kept.end());  // distinct rows of x
+  EXPECT_GT(std::count_if(kept.begin(), kept.end(), [](double v) { return v >= 50; }), 10);  // later rows get in
+  ReplayClass none;
+  none.OfferToReservoir(x, 0, rng);
+  EXPECT_EQ(none.reservoir.rows(), 0);
+}
+
+TEST(ReplayLearner, AutoShapesGrowWithTheInputs) {
+  ReplayLearner l = Make({"f0", "f1", "f2", "f3", "f4", "f5", "f6", "f7", "f8", "f9", "f10", "f11", "f12", "f13", "f14", "f15"}, Quick());
+  ASSERT_TRUE(l.Train(Join(Blob(VectorXd::Zero(16), "a", 30, 1), Blob(VectorXd::Ones(16), "b", 30, 2))).ok());
+  const core::Json j = *core::FromCbor(l.Snapshot()->payload);
+  EXPECT_EQ(Sizes(j["classes"][0]["discriminator"]), (std::vector<int>{16, 64, 32, 2}));
+  EXPECT_EQ(Sizes(j["classes"][0]["encoder"]), (std::vector<int>{16, 64, 32, 4}));
+  ReplayLearner rgb = Make({"r", "g", "b"}, Quick());
+  ASSERT_TRUE(rgb.Train(Cluster(kRed, "easy", 30, 1)).ok());
+  const core::Json k = *core::FromCbor(rgb.Snapshot()->payload);
+  EXPECT_EQ(Sizes(k["classes"][0]["encoder"]), (std::vector<int>{3, 30, 15, 2}));
+}
+
+TEST(ReplayLearner, TheReservoirTravelsAndReplaysRealSamples) {
+  ReplayLearnerOptions o = Quick();
+  o.reservoir = 40;
+  o.share_reservoir = true;
+  ReplayLearner l = Make({"r", "g", "b"}, o);
+  const core::Dataset red = Cluster(kRed, "easy", 100, 1), black = Cluster(kBlack, "hard", 30, 2);
+  ASSERT_TRUE(l.Train(Join(red, black)).ok());
+  const core::Model m = Snap(l);
+  ReplayLearner back = Make({}, Quick());
+  ASSERT_TRUE(back.Restore(m).ok());
+  EXPECT_EQ(back.Snapshot()->payload, m.payload);  // the reservoir and its count round-trip
+  // EXTRACT: per class max(N, support) - reservoir decoded rows, then the reservoir's, tagged.
+  const core::Dataset ex = l.Extract(9);
+  long tagged_easy = 0, tagged_hard = 0, decoded_easy = 0;
+  for (long i = 0; i < ex.size(); i++) {
+    const bool tagged = ex.context_ids[size_t(i)] == kReservoirTag;
+    if (tagged) {
+      (ex.labels[size_t(i)] == "easy" ? tagged_easy : tagged_hard)++;
+      bool found = false;  // a real row, as it came
+      for (long k = 0; k < red.size() && !found; k++) found = ex.x.row(i) == red.x.row(k);
+      for (long k = 0; k < black.size() && !found; k++) found = ex.x.row(i) == black.x.row(k);
+      EXPECT_TRUE(found) << "row " << i;
+    } else {
+      decoded_easy += ex.labels[size_t(i)] == "easy";
+    }
+  }
+  EXPECT_EQ(tagged_easy, 40);
+  EXPECT_EQ(tagged_hard, 30);
+  EXPECT_LE(decoded_easy, o.samples - 40);
+  EXPECT_GT(decoded_easy, 0);
+  o.share_reservoir = false;
+  ReplayLearner keeps = Make({"r", "g", "b"}, o);
+  ASSERT_TRUE(keeps.Train(Join(red, black)).ok());
+  const core::Dataset private_ex = keeps.Extract(9);
+  for (const auto& id : private_ex.context_ids) EXPECT_NE(id, kReservoirTag);
+  // Replay in the next UPDATE includes the reservoir.
+  ASSERT_TRUE(l.Train(Cluster(kWhite, "hard", 30, 3)).ok());
+  EXPECT_EQ(l.LastUpdate().classes[0].reservoir, 40);
+}
+
+TEST(ReplayLearner, ScaleSamplesReplaysAsManyAsTheClassHasRealSamples) {
+  ReplayLearnerOptions o = Quick();
+  o.reservoir = 0;
+  o.samples = 50;
+  o.acceptance = 0;
+  ReplayLearner l = Make({"r", "g", "b"}, o);
+  ASSERT_TRUE(l.Train(Join(Cluster(kRed, "easy", 120, 1), Cluster(kBlack, "hard", 20, 2))).ok());
+  const core::Dataset ex = l.Extract(4);
+  const long easy = std::count(ex.labels.begin(), ex.labels.end(), "easy");
+  EXPECT_EQ(easy, 120);                   // its support
+  EXPECT_EQ(long(ex.labels.size()) - easy, 50);  // at least N
+  o.scale_samples = false;
+  ReplayLearner fixed = Make({"r", "g", "b"}, o);
+  ASSERT_TRUE(fixed.Train(Join(Cluster(kRed, "easy", 120, 1), Cluster(kBlack, "hard", 20, 2))).ok());
+  EXPECT_EQ(fixed.Extract(4).size(), 100);
+}
+
+TEST(ReplayLearner, NormalisationRefitsTheScalerAndKeepsWhatTheModelKnew) {
+  // Features on very different scales; the second UPDATE's data move the mean.
+  ReplayLearnerOptions o = Quick();
+  o.reservoir = 0;
+  ReplayLearner l = Make({"a", "b"}, o);
+  core::Dataset d;
+  d.features = {"a", "b"};
+  d.x.resize(80, 2);
+  for (long i = 0; i < 80; i++) d.x.row(i) << (i < 40 ? 1000.0 : 1200.0) + double(i % 7), 0.01 * double(i % 5);
+  for (long i = 0; i < 80; i++) d.labels.push_back(i < 40 ? "low" : "high");
+  ASSERT_TRUE(l.Train(d).ok());
+  const core::Json j = *core::FromCbor(l.Snapshot()->payload);
+  const VectorXd mean = *core::ReadVector(j["scaler"]["mean"], "mean");
+  EXPECT_NEAR(mean[0], 1103, 1.0);
+  EXPECT_EQ(Accuracy(l, d), 1.0);
+  core::Dataset more = d;
+  more.x.col(0).array() += 5000;
+  for (auto& label : more.labels) label = "far";
+  ASSERT_TRUE(l.Train(more).ok());
+  const VectorXd refit = *core::ReadVector((*core::FromCbor(l.Snapshot()->payload))["scaler"]["mean"], "mean");
+  EXPECT_GT(refit[0], 1500);  // the far rows and the replayed ones
+  EXPECT_EQ(Accuracy(l, d), 1.0);  // "low" and "high" replayed through the new scaler
+}
+
+TEST(ReplayLearner, DistillationTrainsDecodedSamplesOnTheirModelsBelief) {
+  ReplayLearnerOptions o = Quick();
+  o.reservoir = 0;
+  ReplayLearner soft = Make({"r", "g", "b"}, o);
+  o.distill = false;
+  ReplayLearner hard = Make({"r", "g", "b"}, o);
+  for (ReplayLearner* l : {&soft, &hard}) {
+    ASSERT_TRUE(l->Train(Join(Cluster(kRed, "easy", 80, 1), Cluster(kWhite, "hard", 80, 2))).ok());
+    ASSERT_TRUE(l->Train(Cluster(kBlack, "hard", 80, 3)).ok());
+  }
+  // A replayed "easy" row trains f_easy towards what the model said of it, below 1 but above the
+  // acceptance; without distillation towards 1.
+  const double target_soft = soft.LastUpdate().classes[0].mean_target, target_hard = hard.LastUpdate().classes[0].mean_target;
+  EXPECT_LT(target_soft, 1.0);
+  EXPECT_GT(target_soft, soft.options().acceptance);
+  EXPECT_EQ(target_hard, 1.0);
+  EXPECT_EQ(Label(soft, kRed), "easy");
+  EXPECT_EQ(Label(soft, kBlack), "hard");
+}
+
+TEST(ReplayLearner, AdoptedClassesStartFromThePeersNetworks) {
+  ReplayLearnerOptions o = Quick();
+  o.adopt_classes = true;
+  o.epochs = 0;  // no training in the merge: the adopted nets are what the target keeps
+  o.generator_epochs = 0;
+  ReplayLearner target = Make({"r", "g", "b"}, o, 1), source = Make({"r", "g", "b"}, Quick(), 2);
+  ASSERT_TRUE(target.Train(Cluster(kRed, "easy", 60, 1)).ok());
+  ASSERT_TRUE(source.Train(Join(Cluster(kBlack, "hard", 60, 2), Cluster(kWhite, "white", 60, 3))).ok());
+  ASSERT_TRUE(target.Merge(Snap(source), core::Mapping::Identity()).ok());
+  for (const Vector3d& x : {kBlack, kWhite, Vector3d(.4, .5, .6)}) {
+    const auto p = *source.Predict(Obs(x)), q = *target.Predict(Obs(x));
+    EXPECT_NEAR(Score(p, "hard"), Score(q, "hard"), 1e-9);  // the same function of raw inputs
+    EXPECT_NEAR(Score(p, "white"), Score(q, "white"), 1e-9);
+  }
+}
+
+TEST(ReplayLearner, CodeMixtureFitsTheClassesCodesAndDrawsFromThem) {
+  ReplayLearnerOptions o = Quick();
+  o.code_mixture = 3;
+  o.reservoir = 0;
+  ReplayLearner l = Make({"r", "g", "b"}, o);
+  // One class made of two fabrics: two clumps of codes.
+  ASSERT_TRUE(l.Train(Join(Cluster(kRed, "x", 100, 1), Cluster(kWhite, "x", 100, 2))).ok());
+  const core::Json j = *core::FromCbor(l.Snapshot()->payload);
+  const VectorXd w = *core::ReadVector(j["classes"][0]["mixture"]["weight"], "w");
+  EXPECT_EQ(w.size(), 3);
+  EXPECT_NEAR(w.sum(), 1, 1e-9);
+  const core::Dataset ex = l.Extract(2);
+  long near_either = 0;
+  for (long i = 0; i < ex.size(); i++)
+    near_either += std::min((ex.x.row(i).transpose() - kRed).norm(), (ex.x.row(i).transpose() - kWhite).norm()) < .25;
+  EXPECT_GT(double(near_either), 0.8 * double(ex.size()));
+}
+
+TEST(ReplayLearner, RestoresSchemaOneModelsAndRefusesBadNewFields) {
+  const core::Model good = Snap(RedEasyBlackHard());  // the paper's options: no reservoir, a scaler of none
+  core::Model v1 = Edited(good, [](core::Json& j) {
+    j.erase("scaler");
+    for (auto& c : j["classes"]) {
+      for (const char* k : {"support", "residual", "mixture", "reservoir", "reservoir_seen"}) c.erase(k);
+    }
+  });
+  v1.schema = 1;
+  ReplayLearner l = Make({}, Quick());
+  ASSERT_TRUE(l.Restore(v1).ok());
+  EXPECT_EQ(Label(l, kRed), "easy");
+  EXPECT_EQ(Label(l, kBlack), "hard");
+
+  ReplayLearnerOptions o = Quick();
+  o.reservoir = 5;
+  ReplayLearner with = Make({"r", "g", "b"}, o);
+  ASSERT_TRUE(with.Train(Join(Cluster(kRed, "easy", 20, 1), Cluster(kBlack, "hard", 20, 2))).ok());
+  const core::Model m = Snap(with);
+  const std::vector<std::pair<std::string, core::Model>> corrupt = {
+      {"negative support", Edited(m, [](core::Json& j) { j["classes"][0]["support"] = -1; })},
+      {"short residual", Edited(m, [](core::Json& j) { j["classes"][0]["residual"] = core::BinaryVector(VectorXd::Ones(2)); })},
+      {"reservoir of two columns", Edited(m, [](core::Json& j) { j["classes"][0]["reservoir"] = core::BinaryMatrix(MatrixXd::Ones(2, 2)); })},
+      {"reservoir above its count", Edited(m, [](core::Json& j) { j["classes"][0]["reservoir_seen"] = 1; })},
+      {"zero scale", Edited(m, [](core::Json& j) { j["scaler"]["scale"] = core::BinaryVector(VectorXd::Zero(3)); })},
+  };
+  for (const auto& [what, bad] : corrupt) EXPECT_EQ(l.Restore(bad).code(), Code::kCorrupt) << what;
+  EXPECT_EQ(Label(l, kRed), "easy");  // unchanged by the refusals
+}
+
+TEST(ReplayLearner, DefaultsMergeManyClassesAndKeepTheTargetsOwn) {
+  // Six 8-D classes, three per robot: the merged model knows all six, and the target's own stay known.
+  ReplayLearnerOptions o = Quick();
+  std::vector<std::string> names;
+  for (int j = 0; j < 8; j++) names.push_back("f" + std::to_string(j));
+  ReplayLearner target = Make(names, o, 1), source = Make(names, o, 2);
+  core::Dataset mine, theirs, test;
+  for (int c = 0; c < 6; c++) {
+    VectorXd centre = VectorXd::Zero(8);
+    centre[c] = 2.0;
+    const std::string label = "c" + std::to_string(c);
+    EXPECT_TRUE((c < 3 ? mine : theirs).Append(Blob(centre, label, 60, uint64_t(c + 1))).ok());
+    EXPECT_TRUE(test.Append(Blob(centre, label, 30, uint64_t(c + 11))).ok());
+  }
+  ASSERT_TRUE(target.Train(mine).ok());
+  ASSERT_TRUE(source.Train(theirs).ok());
+  ASSERT_TRUE(target.Merge(Snap(source), core::Mapping::Identity()).ok());
+  EXPECT_EQ(target.Classes().size(), 6u);
+  EXPECT_GE(Accuracy(target, test), 0.97);
 }
 
 }  // namespace
