@@ -52,7 +52,7 @@ endif()
 file(GLOB tools_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/tools/*.cc)
 if(tools_srcs AND TARGET rmx_progress)
   add_executable(unit_tools ${tools_srcs})
-  target_link_libraries(unit_tools PRIVATE rmx_progress nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main)
+  target_link_libraries(unit_tools PRIVATE rmx_progress rmx_results nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main)
   gtest_discover_tests(unit_tools PROPERTIES LABELS unit TIMEOUT ${rmx_tools_timeout} DISCOVERY_TIMEOUT 60)
 endif()
 

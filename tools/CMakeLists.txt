@@ -14,6 +14,11 @@ add_library(rmx_progress STATIC common/progress.cc)
 target_include_directories(rmx_progress PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(rmx_progress PRIVATE nlohmann_json::nlohmann_json)
 
+# Summaries, t tests and the JSON file of every figure of a reproduction (docs/results/<name>.json).
+add_library(rmx_results STATIC common/results.cc)
+target_include_directories(rmx_results PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(rmx_results PUBLIC rmx_core nlohmann_json::nlohmann_json)
+
 # Labelled image sets (digits from opencv-doc, synthetic colour objects) for the chained-learning tools.
 add_executable(rmx-images rmximages/main.cc)
 target_link_libraries(rmx-images PRIVATE ${OpenCV_LIBS} CLI11::CLI11)
@@ -57,7 +62,7 @@ foreach(dir ${repro_dirs})
     file(GLOB srcs CONFIGURE_DEPENDS ${dir}/*.cc)
     if(srcs)
       add_executable(repro-${name} ${srcs})
-      target_link_libraries(repro-${name} PRIVATE rmx_team rmx_sim rmx_learn rmx_core CLI11::CLI11)
+      target_link_libraries(repro-${name} PRIVATE rmx_team rmx_results rmx_sim rmx_learn rmx_core CLI11::CLI11)
       add_dependencies(repro-${name} rmxd)
     endif()
   endif()
