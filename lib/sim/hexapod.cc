@@ -81,23 +81,80 @@ Result<Scenario> MakeScenario(const std::string& name) {
   return s;
 }
 
+namespace {
+
+// What a walk at difficulty d > 0 adds (Traverse): drawn after the clean world's numbers of each
+// frame, so that d = 0 draws exactly the clean world's.
+struct WalkNuisance {
+  Eigen::Vector3d cast_gain = Eigen::Vector3d::Ones(), cast_offset = Eigen::Vector3d::Zero();
+  double drift = 0;
+  std::vector<long> label_switch;  // per patch boundary: the frame where the next label starts
+};
+
+WalkNuisance DrawNuisance(const Track& track, long steps, double d, std::mt19937_64& rng) {
+  WalkNuisance w;
+  if (d <= 0) return w;
+  for (int k = 0; k < 3; k++) w.cast_gain[k] = 1 + kCastGainSd * d * Normal(rng);
+  for (int k = 0; k < 3; k++) w.cast_offset[k] = kCastOffsetSd * d * Normal(rng);
+  w.drift = kDriftSd * d * Normal(rng);
+  for (size_t p = 1; p < track.patches.size(); p++) {
+    const double u = double(rng() >> 11) * 0x1.0p-53;
+    w.label_switch.push_back(long(p) * steps + std::lround((2 * u - 1) * kLabelLagFrames * d));
+  }
+  return w;
+}
+
+}  // namespace
+
 core::Dataset Traverse(const Track& track, uint64_t seed, const TraverseOptions& o) {
   std::mt19937_64 rng(Mix(seed, track.name));
   const long steps = std::max(o.steps_per_patch, 0);
-  core::Dataset d;
-  d.features = {"r", "g", "b"};
-  d.x.resize(long(track.patches.size()) * steps, 3);
+  const double d = std::max(0.0, o.difficulty);
+  core::Dataset data;
+  data.features = {"r", "g", "b"};
+  data.x.resize(long(track.patches.size()) * steps, 3);
+  // Per patch gains, drawn when first needed: at d = 0 at the patch's start, as the clean world does.
+  std::vector<double> gains;
+  auto colour = [&](size_t p) {
+    while (gains.size() <= p) gains.push_back(std::clamp(1 + o.gain_sd * Normal(rng), 0.8, 1.2));
+    return Eigen::Vector3d(gains[p] * FabricColor(track.patches[p].fabric));
+  };
+  WalkNuisance w = DrawNuisance(track, steps, d, rng);
+  const double border = kBorderFrames * d;
+  const double innovation = std::sqrt(1 - kDriftCorrelation * kDriftCorrelation);
   long row = 0;
-  for (const Patch& p : track.patches) {
-    const double gain = std::clamp(1 + o.gain_sd * Normal(rng), 0.8, 1.2);
-    const Eigen::Vector3d c = FabricColor(p.fabric);
+  for (size_t p = 0; p < track.patches.size(); p++) {
+    const Eigen::Vector3d c = colour(p);
     for (long i = 0; i < steps; i++, row++) {
-      for (int k = 0; k < 3; k++) d.x(row, k) = std::clamp(gain * c[k] + o.noise_sd * Normal(rng), 0.0, 1.0);
-      d.labels.push_back(p.label);
-      d.context_ids.push_back(track.name + "/" + std::to_string(row));
+      // Within border/2 frames of a patch boundary the view straddles it: half and half at the edge.
+      Eigen::Vector3d v = c;
+      const double to_prev = double(i) + 0.5, to_next = double(steps - i) - 0.5;
+      if (p > 0 && to_prev < border / 2) v = c + (0.5 - to_prev / border) * (colour(p - 1) - c);
+      if (p + 1 < track.patches.size() && to_next < border / 2) v = c + (0.5 - to_next / border) * (colour(p + 1) - c);
+      if (d > 0) {
+        w.drift = kDriftCorrelation * w.drift + innovation * kDriftSd * d * Normal(rng);
+        v = (v.array() * w.cast_gain.array()).matrix() * (1 + w.drift) + w.cast_offset;
+      }
+      for (int k = 0; k < 3; k++) data.x(row, k) = std::clamp(v[k] + o.noise_sd * (1 + d) * Normal(rng), 0.0, 1.0);
+      data.context_ids.push_back(track.name + "/" + std::to_string(row));
     }
   }
-  return d;
+  // The supervisor's labels: each patch's, switching at the drawn (lagging) frames.
+  for (long r = 0; r < row; r++) {
+    size_t p = size_t(r / std::max<long>(steps, 1));
+    if (d > 0 && !w.label_switch.empty()) {
+      p = 0;
+      while (p < w.label_switch.size() && r >= w.label_switch[p]) p++;
+    }
+    data.labels.push_back(track.patches[std::min(p, track.patches.size() - 1)].label);
+  }
+  return data;
+}
+
+std::vector<std::string> TrueLabels(const Track& track, const TraverseOptions& o) {
+  std::vector<std::string> out;
+  for (const Patch& p : track.patches) out.insert(out.end(), size_t(std::max(o.steps_per_patch, 0)), p.label);
+  return out;
 }
 
 std::vector<Fabric> TraverseFabrics(const Track& track, const TraverseOptions& o) {

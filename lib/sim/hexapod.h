@@ -65,13 +65,35 @@ struct TraverseOptions {
   int steps_per_patch = 100;  // camera frames per patch
   double noise_sd = 0.03;     // per channel and frame: fabric texture and sensor noise
   double gain_sd = 0.05;      // per patch: illumination and exposure, a gain on all three channels
+  // How hard the world is: 0 is the clean world above; d > 0 adds, scaled by d, what a real walk
+  // has (see Traverse): a colour cast per track, light drifting along it, more frame noise, frames
+  // straddling two patches and a supervisor whose labels lag at patch borders.
+  double difficulty = 0;
 };
 
+// The per-unit-difficulty sizes of the nuisances Traverse adds.
+inline constexpr double kCastGainSd = 0.08;      // per track and channel: white balance, exposure
+inline constexpr double kCastOffsetSd = 0.03;    // per track and channel: ambient light
+inline constexpr double kDriftSd = 0.06;         // along the track: a brightness factor, AR(1)
+inline constexpr double kDriftCorrelation = 0.98;  // from one frame to the next (~50 frames)
+inline constexpr double kBorderFrames = 15;      // frames over which the view crosses a patch boundary
+inline constexpr double kLabelLagFrames = 10;    // at most this many frames of label lag, either way
+
 // The robot walks `track` once: for each patch a gain g ~ N(1, gain_sd) (clamped to [.8, 1.2]), then
-// per frame clamp(g·colour + N(0, noise_sd²), 0, 1). Features {"r","g","b"}, the patch's label, and
-// context ids "<track>/<frame>". The same seed gives the same data; `track` names enter the seed,
-// so the three tracks of a scenario differ under one seed.
+// per frame clamp(g·colour + N(0, noise_sd²), 0, 1). With difficulty d > 0, also: the track's colour
+// cast (per channel gain 1 + N(0, (kCastGainSd·d)²) and offset N(0, (kCastOffsetSd·d)²)); a
+// brightness factor 1 + b_t, b_t AR(1) with sd kDriftSd·d; noise sd noise_sd·(1 + d); within
+// kBorderFrames·d/2 frames of a patch boundary the view mixes linearly towards half and half of the
+// two patches; and the label of the
+// next patch starts up to kLabelLagFrames·d frames early or late (uniform). Features {"r","g","b"},
+// the supervisor's label, and context ids "<track>/<frame>". The same seed gives the same data;
+// `track` names enter the seed, so the three tracks of a scenario differ under one seed; d = 0 gives
+// exactly the clean world's frames.
 core::Dataset Traverse(const Track& track, uint64_t seed, const TraverseOptions& options = {});
+
+// The label the world itself gives each frame of Traverse(track, seed, options): the patch it
+// mostly shows (the truth a test track is scored against; the supervisor's labels of Traverse lag).
+std::vector<std::string> TrueLabels(const Track& track, const TraverseOptions& options = {});
 
 // The fabric a frame was generated from, per row of Traverse(track, ...) with the same options.
 std::vector<Fabric> TraverseFabrics(const Track& track, const TraverseOptions& options = {});

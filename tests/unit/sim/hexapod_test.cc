@@ -131,5 +131,51 @@ TEST(Hexapod, FabricsAreFarApartComparedToTheDeletionRadius) {
   EXPECT_STREQ(FabricName(Fabric::kWhite), "white");
 }
 
+TEST(Hexapod, DifficultyZeroIsTheCleanWorldExactly) {
+  // The clean world's frames (checked above) are the same numbers with difficulty 0 given.
+  const Scenario s = *MakeScenario("EXP");
+  TraverseOptions zero;
+  zero.difficulty = 0;
+  EXPECT_EQ(Traverse(s.test, 5, zero).x, Traverse(s.test, 5).x);
+  EXPECT_EQ(TrueLabels(s.test), Traverse(s.test, 5).labels);  // no lag in the clean world
+}
+
+TEST(Hexapod, DifficultyAddsACastDriftBordersAndALaggingSupervisor) {
+  const Scenario s = *MakeScenario("SEP");  // red, white, black, red, white, black
+  TraverseOptions hard;
+  hard.difficulty = 2;
+  const core::Dataset d = Traverse(s.target, 3, hard), clean = Traverse(s.target, 3);
+  const std::vector<std::string> truth = TrueLabels(s.target, hard);
+  ASSERT_EQ(d.size(), clean.size());
+  ASSERT_EQ(long(truth.size()), d.size());
+  // The supervisor's labels differ from the world's only near patch borders, by at most 10·d frames.
+  long lagged = 0;
+  for (long i = 0; i < d.size(); i++) {
+    if (d.labels[size_t(i)] == truth[size_t(i)]) continue;
+    lagged++;
+    const long to_border = std::min(i % 100, 100 - i % 100);
+    EXPECT_LE(to_border, long(kLabelLagFrames * hard.difficulty)) << "frame " << i;
+  }
+  EXPECT_GT(lagged, 0);
+  // Frames at a border straddle the two fabrics: the ten on either side of the red-white border mix
+  // the two, half and half on average; the middle of each patch is its fabric.
+  const double border = d.x.middleRows(90, 20).col(1).mean(), mid_red = d.x.middleRows(40, 20).col(1).mean();
+  const double mid_white = d.x.middleRows(140, 20).col(1).mean();  // red has little green, white much
+  EXPECT_NEAR((border - mid_red) / (mid_white - mid_red), 0.5, 0.12);
+  const double clean_border = clean.x.middleRows(90, 10).col(1).mean();  // the clean world: no mixing
+  EXPECT_NEAR(clean_border, clean.x.middleRows(40, 20).col(1).mean(), 0.03);
+  // The track's colour cast and the drift move the patch means away from gain × colour, and the
+  // frame noise is (1 + d) times the clean world's.
+  const Eigen::Vector3d black_mean = d.x.middleRows(220, 60).colwise().mean().transpose();
+  const Eigen::Vector3d clean_black = clean.x.middleRows(220, 60).colwise().mean().transpose();
+  EXPECT_GT((black_mean - clean_black).norm(), 0.005);
+  const Eigen::MatrixXd rows = d.x.middleRows(140, 20);  // inside the white patch, far from borders
+  const double sd = std::sqrt((rows.rowwise() - rows.colwise().mean()).array().square().colwise().mean().mean());
+  EXPECT_GT(sd, 0.05);
+  // Seeded as the clean world: the same seed gives the same walk.
+  EXPECT_EQ(Traverse(s.target, 3, hard).x, d.x);
+  EXPECT_EQ(Traverse(s.target, 3, hard).labels, d.labels);
+}
+
 }  // namespace
 }  // namespace rmx::sim
