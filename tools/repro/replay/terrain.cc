@@ -1,10 +1,9 @@
-// The four hexapod scenarios (Table I) and their PCA scatter plots (Fig. 4).
-#include <Eigen/Eigenvalues>
+// The four hexapod scenarios (Table I) over DDS at the world's default difficulty, and the sweep of
+// the difficulty in process, with the paper's options and with the learner's defaults.
 #include <algorithm>
 #include <cctype>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 
 #include "repro.h"
 #include "sim/hexapod.h"
@@ -19,114 +18,105 @@ std::string Layout(const sim::Track& t) {
   return out;
 }
 
-// The two leading principal axes of the rows of x (3 x 2), and their mean.
-void Pca(const Eigen::MatrixXd& x, Eigen::RowVectorXd* mean, Eigen::MatrixXd* axes) {
-  *mean = x.colwise().mean();
-  const Eigen::MatrixXd c = x.rowwise() - *mean;
-  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(c.transpose() * c / double(x.rows()));
-  *axes = eig.eigenvectors().rightCols(2).rowwise().reverse();  // eigenvalues ascend
+// The pair of a scenario and seed: the robots train on the supervisor's labels of their tracks; the
+// test track is scored against the world's own labels (the paper's "manually created ground truth").
+PairSpec Spec(const Settings& settings, const sim::Scenario& sc, int seed, double difficulty, Json options) {
+  sim::TraverseOptions traverse;
+  traverse.steps_per_patch = settings.steps_per_patch;
+  traverse.difficulty = difficulty;
+  PairSpec spec;
+  spec.label = sc.name + " seed " + std::to_string(seed) + " difficulty " + Fixed(difficulty, 2);
+  spec.options = std::move(options);
+  spec.options["labels"] = "easy,hard";
+  spec.target_seed = uint64_t(seed) * 1000 + 1;
+  spec.source_seed = uint64_t(seed) * 1000 + 2;
+  spec.target_data = sim::Traverse(sc.target, uint64_t(seed), traverse);
+  spec.source_data = sim::Traverse(sc.source, uint64_t(seed), traverse);
+  spec.test = sim::Traverse(sc.test, uint64_t(seed), traverse);
+  spec.test.labels = sim::TrueLabels(sc.test, traverse);
+  return spec;
 }
 
-// Fig. 4: per track, the RGB features projected on the scenario's two principal axes, coloured by
-// label (the supervisor's on tracks 1 and 2, the merged model's on the test track); triangles at
-// the fabrics' mean colours. Writes data files and a gnuplot script in `dir`, the PNG in `png`.
-Status Plot(const sim::Scenario& sc, const std::vector<core::Dataset>& tracks, const std::vector<std::string>& merged,
-            const std::string& dir, const std::string& png) {
-  Eigen::MatrixXd all(0, 3);
-  for (const auto& t : tracks) {
-    all.conservativeResize(all.rows() + t.size(), 3);
-    all.bottomRows(t.size()) = t.x;
-  }
-  Eigen::RowVectorXd mean;
-  Eigen::MatrixXd axes;
-  Pca(all, &mean, &axes);
-  // One scale for the three panels, with room for the key.
-  Eigen::MatrixXd projected = (all.rowwise() - mean) * axes;
-  const Eigen::RowVectorXd lo = projected.colwise().minCoeff(), hi = projected.colwise().maxCoeff();
-  const Eigen::RowVectorXd pad = 0.08 * (hi - lo);
-  char ranges[160];
-  std::snprintf(ranges, sizeof ranges, "set xrange [%g:%g]\nset yrange [%g:%g]\n", lo[0] - pad[0], hi[0] + pad[0],
-                lo[1] - pad[1], hi[1] + 3 * pad[1]);
-  const std::string titles[3] = {"track 1 (target robot): labels by the supervisor", "track 2 (source robot): labels by the supervisor",
-                                 "test track: labels by the merged model"};
-  std::string script = "set terminal pngcairo size 1500,520 font ',10'\nset output '" + png + "'\n" +
-                       "set multiplot layout 1,3 title '" + sc.name + ": " + sc.purpose + "'\n" +
-                       "set xlabel 'PC1'\nset ylabel 'PC2'\nset key top right horizontal\nset tmargin 3\n" + ranges;
-  {
-    std::ofstream means(dir + "/means.dat");
-    for (sim::Fabric f : sim::kFabrics) {
-      const Eigen::RowVectorXd p = (sim::FabricColor(f).transpose() - mean) * axes;
-      means << p[0] << " " << p[1] << " " << sim::FabricName(f) << "\n";
+void Say(const Settings& settings, const std::string& line) {
+  if (settings.progress) settings.progress->Print(line);
+  else std::fprintf(stderr, "%s\n", line.c_str());
+}
+
+// The DDS runs of one scenario at the default difficulty; the plot from seed 1.
+Status RunScenario(const Settings& settings, const sim::Scenario& sc, ScenarioOutcome* o) {
+  for (int seed = 1; seed <= settings.seeds; seed++) {
+    PairSpec spec = Spec(settings, sc, seed, settings.difficulty, PaperOptions(settings.epochs));
+    const std::string dir = settings.workdir + "/" + sc.name + "-" + std::to_string(seed);
+    RMX_ASSIGN_OR_RETURN(PairResult r, RunPair(settings, spec, dir));
+    char line[512];
+    std::snprintf(line, sizeof line, "%s: before %.3f after %.3f (replica %.3f -> %.3f, checksum %s), naive %.3f, eps=0 %.3f",
+                  spec.label.c_str(), r.before, r.after, r.replica_before, r.replica_after,
+                  !settings.dds ? "not compared" : r.checksum == r.replica_checksum ? "equal" : "DIFFERS", r.naive,
+                  r.no_delete);
+    Say(settings, line);
+    if (seed == 1) {
+      std::error_code ec;
+      std::filesystem::create_directories(settings.workdir + "/plots", ec);
+      std::filesystem::create_directories(settings.out, ec);
+      std::string lower = sc.name;
+      std::transform(lower.begin(), lower.end(), lower.begin(), [](unsigned char ch) { return char(std::tolower(ch)); });
+      o->plot = "replay-" + lower + ".png";
+      RMX_RETURN_IF_ERROR(PlotScenario(sc.name, sc.purpose, {spec.target_data, spec.source_data, spec.test},
+                                       r.merged_predictions, settings.workdir + "/plots", settings.out + "/" + o->plot));
     }
+    o->runs.push_back(std::move(r));
   }
-  for (int panel = 0; panel < 3; panel++) {
-    const core::Dataset& t = tracks[size_t(panel)];
-    const Eigen::MatrixXd p = (t.x.rowwise() - mean) * axes;
-    std::string plot = "set title '" + titles[panel] + "'\nplot ";
-    for (const char* label : {sim::kEasy, sim::kHard}) {
-      const std::string file = dir + "/" + sc.name + "-" + std::to_string(panel) + "-" + label + ".dat";
-      std::ofstream out(file);
-      long n = 0;
-      for (long i = 0; i < t.size(); i++) {
-        const std::string& l = panel == 2 ? merged[size_t(i)] : t.labels[size_t(i)];
-        if (l == label) out << p(i, 0) << " " << p(i, 1) << "\n", n++;
+  return Status::Ok();
+}
+
+// The sweep: per difficulty, in process, the paper's options and the learner's defaults.
+Status SweepScenario(const Settings& settings, const sim::Scenario& sc, ScenarioOutcome* o) {
+  for (double d : settings.sweep) {
+    std::vector<double> before, after, dbefore, dafter;
+    for (int seed = 1; seed <= settings.sweep_seeds; seed++) {
+      if (settings.progress) settings.progress->Next(sc.name + " sweep d=" + Fixed(d, 2) + " seed " + std::to_string(seed));
+      for (int defaults = 0; defaults < 2; defaults++) {
+        PairSpec spec = Spec(settings, sc, seed, d, defaults ? Json::object() : PaperOptions(settings.epochs));
+        spec.baselines = false;
+        PairResult r;
+        RMX_RETURN_IF_ERROR(RunInProcess(spec, &r).Annotate(spec.label));
+        (defaults ? dbefore : before).push_back(r.replica_before);
+        (defaults ? dafter : after).push_back(r.replica_after);
       }
-      if (n == 0) continue;
-      plot += "'" + file + "' using 1:2 with points pt 7 ps 0.4 lc rgb '" +
-              (std::string(label) == sim::kEasy ? "#1f77b4" : "#ff7f0e") + "' title '" + label + "', ";
     }
-    plot += "'" + dir + "/means.dat' using 1:2 with points pt 9 ps 1.5 lc rgb 'black' title 'fabric', "
-            "'' using 1:2:3 with labels left offset 1,0.6 notitle\n";
-    script += plot;
+    o->sweep_before.push_back(before), o->sweep_after.push_back(after);
+    o->sweep_defaults_before.push_back(dbefore), o->sweep_defaults_after.push_back(dafter);
+    Say(settings, sc.name + " difficulty " + Fixed(d, 2) + ": paper's options " + MeanSd(before) + " -> " + MeanSd(after) +
+                      ", defaults " + MeanSd(dbefore) + " -> " + MeanSd(dafter));
   }
-  script += "unset multiplot\n";
-  const std::string gp = dir + "/" + sc.name + ".gp";
-  std::ofstream(gp) << script;
-  return Shell("gnuplot '" + gp + "'");
+  return Status::Ok();
 }
 
 }  // namespace
 
+Json PaperOptions(int epochs) {
+  // Szadkowski et al. 2020, §V, as rmx reads it (docs/results/replay.md): the defaults before rmx
+  // made them fit many classes and real data.
+  return {{"discriminator_hidden", "30,30,15"}, {"encoder_hidden", "30,30,15"}, {"latent", 2},
+          {"epochs", epochs},                  {"generator_epochs", 0},         {"samples", 200},
+          {"acceptance", 0.9},                 {"normalise", false},            {"gaussian_code", false},
+          {"residual_noise", false},           {"scale_samples", false},        {"distill", false},
+          {"reservoir", 0},                    {"consistent", false},           {"code_mixture", 0},
+          {"adopt_classes", false},            {"balance", false},              {"whiten_code", true},
+          {"batch_size", 8},                   {"epsilon", 0.1},                {"delta", 0.002},
+          {"learning_rate", 0.001}};
+}
+
 Result<std::vector<ScenarioOutcome>> RunTerrain(const Settings& settings) {
   std::vector<ScenarioOutcome> out;
-  sim::TraverseOptions traverse;
-  traverse.steps_per_patch = settings.steps_per_patch;
   for (const auto& name : settings.scenarios) {
     RMX_ASSIGN_OR_RETURN(sim::Scenario sc, sim::MakeScenario(name));
     ScenarioOutcome o;
     o.name = sc.name;
     o.purpose = sc.purpose;
     o.layout = "track 1: " + Layout(sc.target) + "; track 2: " + Layout(sc.source) + "; test: " + Layout(sc.test);
-    for (int seed = 1; seed <= settings.seeds; seed++) {
-      PairSpec spec;
-      spec.label = name + " seed " + std::to_string(seed);
-      spec.options = {{"labels", "easy,hard"}, {"epochs", settings.epochs}};
-      spec.target_seed = uint64_t(seed) * 1000 + 1;
-      spec.source_seed = uint64_t(seed) * 1000 + 2;
-      spec.target_data = sim::Traverse(sc.target, uint64_t(seed), traverse);
-      spec.source_data = sim::Traverse(sc.source, uint64_t(seed), traverse);
-      spec.test = sim::Traverse(sc.test, uint64_t(seed), traverse);
-      const std::string dir = settings.workdir + "/" + name + "-" + std::to_string(seed);
-      RMX_ASSIGN_OR_RETURN(PairResult r, RunPair(settings, spec, dir));
-      char line[512];
-      std::snprintf(line, sizeof line, "%s: before %.3f after %.3f (replica %.3f -> %.3f, checksum %s), naive %.3f, eps=0 %.3f",
-                    spec.label.c_str(), r.before, r.after, r.replica_before, r.replica_after,
-                    !settings.dds ? "not compared" : r.checksum == r.replica_checksum ? "equal" : "DIFFERS", r.naive,
-                    r.no_delete);
-      if (settings.progress) settings.progress->Print(line);
-      else std::fprintf(stderr, "%s\n", line);
-      if (seed == 1) {
-        std::error_code ec;
-        std::filesystem::create_directories(settings.workdir + "/plots", ec);
-        std::filesystem::create_directories(settings.out, ec);
-        std::string lower = name;
-        std::transform(lower.begin(), lower.end(), lower.begin(), [](unsigned char ch) { return char(std::tolower(ch)); });
-        o.plot = "replay-" + lower + ".png";
-        RMX_RETURN_IF_ERROR(Plot(sc, {spec.target_data, spec.source_data, spec.test}, r.merged_predictions,
-                                 settings.workdir + "/plots", settings.out + "/" + o.plot));
-      }
-      o.runs.push_back(std::move(r));
-    }
+    RMX_RETURN_IF_ERROR(RunScenario(settings, sc, &o));
+    RMX_RETURN_IF_ERROR(SweepScenario(settings, sc, &o));
     out.push_back(std::move(o));
   }
   return out;
