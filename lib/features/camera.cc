@@ -7,13 +7,17 @@
 namespace rmx::features {
 
 const std::vector<CameraProfile>& CameraProfiles() {
+  // name, hue, saturation, contrast, resolution, blur, noise
   static const std::vector<CameraProfile> kProfiles = {
-      {"good", 1, 1, 1, 0, 0, "the image as it is"},
-      {"degraded", 0.5, 0.5, 0.5, 0, 0, "Potnis 2018's low-quality camera: hue and saturation halved, half resolution"},
-      {"low-res", 1, 1, 0.5, 0, 0, "half resolution"},
-      {"washed-out", 1, 0.5, 1, 0, 0, "saturation halved"},
-      {"blurry", 1, 1, 1, 1.5, 0, "Gaussian blur, sigma 1.5 px"},
-      {"noisy", 1, 1, 1, 0, 12, "additive Gaussian noise, sigma 12"},
+      {"good", 1, 1, 1, 1, 0, 0, "the image as it is"},
+      {"degraded", 1, 0.5, 0.7, 0.5, 0, 8,
+       "a low-quality camera: half resolution, washed-out colour (saturation halved, contrast 0.7), noise sd 8"},
+      {"hue-halved", 0.5, 0.5, 1, 0.5, 0, 0,
+       "Potnis 2018's literal modification: hue and saturation halved, half resolution (relabels colours)"},
+      {"low-res", 1, 1, 1, 0.5, 0, 0, "half resolution"},
+      {"washed-out", 1, 0.5, 1, 1, 0, 0, "saturation halved"},
+      {"blurry", 1, 1, 1, 1, 1.5, 0, "Gaussian blur, sigma 1.5 px"},
+      {"noisy", 1, 1, 1, 1, 0, 12, "additive Gaussian noise, sigma 12"},
   };
   return kProfiles;
 }
@@ -29,7 +33,7 @@ Result<CameraProfile> FindCameraProfile(const std::string& name) {
 
 Image Degrade(const Image& in, const CameraProfile& p, uint64_t seed) {
   Image out{in.bgr.clone(), in.mask.clone()};
-  if (p.hue_scale != 1.0 || p.saturation_scale != 1.0) {
+  if (p.hue_scale != 1.0 || p.saturation_scale != 1.0 || p.contrast_scale != 1.0) {
     cv::Mat hsv;
     cv::cvtColor(out.bgr, hsv, cv::COLOR_BGR2HSV_FULL);
     for (int y = 0; y < hsv.rows; y++)
@@ -37,6 +41,7 @@ Image Degrade(const Image& in, const CameraProfile& p, uint64_t seed) {
         cv::Vec3b& v = hsv.at<cv::Vec3b>(y, x);
         v[0] = uint8_t(std::clamp(std::lround(v[0] * p.hue_scale), 0L, 255L));
         v[1] = uint8_t(std::clamp(std::lround(v[1] * p.saturation_scale), 0L, 255L));
+        v[2] = uint8_t(std::clamp(std::lround(128 + (v[2] - 128.0) * p.contrast_scale), 0L, 255L));
       }
     cv::cvtColor(hsv, out.bgr, cv::COLOR_HSV2BGR_FULL);
   }

@@ -1,5 +1,5 @@
 // Camera degradation models a robot's sensor profile names (Potnis 2018 §4.2: the robot-trained
-// robot's low-quality camera has hue and saturation halved and half the resolution). Thread-safe.
+// robot has a low-quality camera). Thread-safe.
 #pragma once
 
 #include <cstdint>
@@ -13,16 +13,20 @@ namespace rmx::features {
 
 struct CameraProfile {
   std::string name;
-  double hue_scale = 1.0;         // H' = H × scale (degrees), as the thesis does: colours shift
+  double hue_scale = 1.0;         // H' = H × scale (degrees): rotates the colour wheel (hue-halved only)
   double saturation_scale = 1.0;  // S' = S × scale
+  double contrast_scale = 1.0;    // V' = 128 + scale (V - 128): washed out below 1
   double resolution_scale = 1.0;  // down-sampled by this factor, then back to the geometry's size
   double blur_sigma = 0.0;        // Gaussian blur, pixels (0 = none)
   double noise_sigma = 0.0;       // additive Gaussian noise per channel, 0..255 units (0 = none)
   std::string description;
 };
 
-// The named profiles: good (identity), degraded (the thesis's: hue and saturation halved, half
-// resolution), low-res, washed-out, blurry, noisy.
+// The named profiles: good (identity); degraded (a low-quality camera: half resolution, washed-out
+// colour — saturation halved, contrast 0.7 — and sensor noise sd 8); hue-halved (what the thesis
+// literally did: hue and saturation halved, half resolution — halving the hue turns orange and
+// yellow green and blue and purple red, so it relabels colours rather than lowering quality);
+// low-res, washed-out, blurry, noisy.
 const std::vector<CameraProfile>& CameraProfiles();
 // kNotFound naming the known profiles.
 Result<CameraProfile> FindCameraProfile(const std::string& name);

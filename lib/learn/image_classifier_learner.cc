@@ -2,126 +2,21 @@
 
 #include <algorithm>
 #include <cmath>
-#include <functional>
 #include <opencv2/ml.hpp>
-#include <optional>
 
-#include "core/cbor.h"
-#include "features/bow.h"
-#include "features/camera.h"
-#include "features/color.h"
-#include "features/gabor.h"
-#include "features/image.h"
+#include "learn/image_classifier_state.h"
 #include "learn/registry.h"
 
 namespace rmx::learn {
 
 using Eigen::MatrixXd;
 using Eigen::VectorXd;
-
-struct ImageClassifierState {
-  features::ImageGeometry geometry;
-  std::string features;  // extractor spec, e.g. "mean-hsv" or "mean-rgb+gabor"
-  features::SiftOptions sift;
-  std::optional<features::Vocabulary> vocabulary;  // set when features use sift-bow
-  VectorXd mean, scale;                            // standardisation z = (f - mean) / scale
-  std::vector<std::string> classes;
-  MatrixXd weights;  // classes × dims
-  VectorXd bias;     // classes
-  long trained_instances = 0;
-  std::string trained_camera;  // the camera profile of the learner that trained it
-};
+using State = ImageClassifierState;
+namespace ic = image_classifier;
 
 namespace {
 
-// Payload, schema 1 (CBOR; numeric arrays binary, core/cbor.h):
-//   {"geometry": [w, h, c], "features": spec, "sift": {"min_side", "step", "size"},
-//    "vocabulary": k×128 matrix or null, "mean": d, "scale": d, "classes": [K names],
-//    "weights": K×d matrix, "bias": K, "trained_instances": n, "camera": trainer's camera profile}
-
-using State = ImageClassifierState;
-
-const char* const kExtractors[] = {"mean-rgb", "mean-hsv", "gabor", "sift-bow"};
-
-std::vector<std::string> SplitSpec(const std::string& spec) {
-  std::vector<std::string> out;
-  size_t start = 0;
-  while (true) {
-    const size_t plus = spec.find('+', start);
-    out.push_back(spec.substr(start, plus == std::string::npos ? std::string::npos : plus - start));
-    if (plus == std::string::npos) break;
-    start = plus + 1;
-  }
-  return out;
-}
-
-Status CheckSpec(const std::string& spec) {
-  for (const auto& part : SplitSpec(spec))
-    if (std::none_of(std::begin(kExtractors), std::end(kExtractors), [&](const char* e) { return part == e; }))
-      return Status::InvalidArgument("features: unknown extractor '" + part +
-                                     "' (known: mean-rgb, mean-hsv, gabor, sift-bow, joined by +)");
-  return Status::Ok();
-}
-
-bool UsesSift(const std::string& spec) {
-  const auto parts = SplitSpec(spec);
-  return std::find(parts.begin(), parts.end(), "sift-bow") != parts.end();
-}
-
-// The seed of an image's camera noise: its pixels, so that the same scene is sensed the same way
-// every time this robot sees it.
-uint64_t ImageSeed(const Eigen::Ref<const VectorXd>& row, uint64_t seed) {
-  uint64_t h = seed * 0x9e3779b97f4a7c15ULL + 1;
-  for (long i = 0; i < row.size(); i++) h = (h ^ uint64_t(std::llround(row[i]))) * 0x100000001b3ULL;
-  return h;
-}
-
-// The image as this robot's camera senses it.
-Result<features::Image> Sense(const Eigen::Ref<const VectorXd>& row, const features::ImageGeometry& g,
-                              const features::CameraProfile& camera, uint64_t seed) {
-  RMX_ASSIGN_OR_RETURN(features::Image img, features::RowToImage(row, g));
-  return features::Degrade(img, camera, ImageSeed(row, seed));
-}
-
-// Every extractor of the spec but the bag of words, which needs the vocabulary (appended after).
-Result<std::vector<double>> DirectFeatures(const features::Image& img, const std::string& spec) {
-  std::vector<double> f;
-  for (const auto& part : SplitSpec(spec)) {
-    if (part == "mean-rgb") {
-      RMX_ASSIGN_OR_RETURN(auto m, features::MeanRgb(img));
-      for (double v : m) f.push_back(v / 255.0);
-    } else if (part == "mean-hsv") {
-      RMX_ASSIGN_OR_RETURN(auto m, features::MeanHsvCartesian(img));
-      f.insert(f.end(), m.begin(), m.end());
-    } else if (part == "gabor") {
-      static const features::GaborBank kBank;
-      RMX_ASSIGN_OR_RETURN(auto g, kBank.Features(img));
-      f.insert(f.end(), g.begin(), g.end());
-    }
-  }
-  return f;
-}
-
 double Decide(const State& s, long c, const VectorXd& z) { return s.weights.row(c).dot(z) + s.bias[c]; }
-
-Result<VectorXd> Standardise(const State& s, const std::vector<double>& f) {
-  if (long(f.size()) != s.mean.size()) return Status::Internal("feature size changed");
-  VectorXd z(s.mean.size());
-  for (long j = 0; j < z.size(); j++) z[j] = (f[size_t(j)] - s.mean[j]) / s.scale[j];
-  return z;
-}
-
-// One image's feature vector under state `s` (its vocabulary).
-Result<std::vector<double>> Describe(const State& s, const features::Image& img) {
-  RMX_ASSIGN_OR_RETURN(std::vector<double> f, DirectFeatures(img, s.features));
-  if (s.vocabulary) {
-    RMX_ASSIGN_OR_RETURN(cv::Mat d, features::DenseSift(img, s.sift));
-    if (d.rows == 0) return Status::InvalidArgument("no SIFT keypoint inside the mask");
-    auto h = s.vocabulary->Encode(d);
-    f.insert(f.end(), h.begin(), h.end());
-  }
-  return f;
-}
 
 // Linear one-vs-rest SVM for class `c` of `labels` over the rows of z; returns (w, b) so that
 // w·z + b > 0 for the class. OpenCV's sign convention is checked on the data rather than assumed.
@@ -163,45 +58,90 @@ Result<std::pair<VectorXd, double>> FitLinear(const MatrixXd& z, const std::vect
   }
 }
 
-Result<State> DecodePayload(const core::Bytes& bytes) {
-  RMX_ASSIGN_OR_RETURN(core::Json p, core::FromCbor(bytes));
-  try {
-    State s;
-    const auto& g = p.at("geometry");
-    if (!g.is_array() || g.size() != 3) return Status::Corrupt("geometry is not [w, h, c]");
-    s.geometry = {g[0].get<int>(), g[1].get<int>(), g[2].get<int>()};
-    if (s.geometry.width <= 0 || s.geometry.height <= 0 ||
-        (s.geometry.channels != 1 && s.geometry.channels != 3 && s.geometry.channels != 4))
-      return Status::Corrupt("bad geometry");
-    RMX_ASSIGN_OR_RETURN(s.features, core::StringField(p, "features"));
-    if (Status st = CheckSpec(s.features); !st.ok()) return Status::Corrupt(st.message());
-    const auto& sift = p.at("sift");
-    s.sift.min_side = sift.at("min_side").get<int>();
-    s.sift.step = sift.at("step").get<int>();
-    s.sift.size = sift.at("size").get<float>();
-    if (s.sift.step < 1 || !(s.sift.size > 0)) return Status::Corrupt("bad SIFT settings");
-    RMX_ASSIGN_OR_RETURN(s.classes, core::StringsField(p, "classes"));
-    const long k = long(s.classes.size());
-    if (!p.at("vocabulary").is_null()) {
-      RMX_ASSIGN_OR_RETURN(MatrixXd centres, core::ReadMatrix(p.at("vocabulary"), "vocabulary"));
-      auto v = features::Vocabulary::FromCentres(centres);
-      if (!v.ok()) return Status::Corrupt(v.status().message());
-      s.vocabulary = std::move(v).value();
+// The images of a batch as this robot senses them, with their labels (or all rows, unlabelled ones
+// included, with `labelled_only` false) and SIFT descriptors when the spec needs them; rows the
+// extractor cannot describe are counted in `skipped`.
+struct Sensed {
+  std::vector<features::Image> images;
+  std::vector<std::string> labels;
+  std::vector<cv::Mat> descriptors;
+  long skipped = 0;
+};
+
+Result<Sensed> SenseBatch(const core::Dataset& batch, const State& s, const features::CameraProfile& camera,
+                          uint64_t seed, bool labelled_only) {
+  Sensed out;
+  const bool sift = ic::UsesSift(s.features);
+  for (long i = 0; i < batch.size(); i++) {
+    if (labelled_only && batch.labels[size_t(i)].empty()) {
+      out.skipped++;
+      continue;
     }
-    if (s.vocabulary.has_value() != UsesSift(s.features)) return Status::Corrupt("vocabulary does not match features");
-    RMX_ASSIGN_OR_RETURN(s.mean, core::ReadVector(p.at("mean"), "mean"));
-    RMX_ASSIGN_OR_RETURN(s.scale, core::ReadVector(p.at("scale"), "scale", s.mean.size()));
-    RMX_ASSIGN_OR_RETURN(s.weights, core::ReadMatrix(p.at("weights"), "weights", k, s.mean.size()));
-    RMX_ASSIGN_OR_RETURN(s.bias, core::ReadVector(p.at("bias"), "bias", k));
-    if (!s.mean.allFinite() || !s.scale.allFinite() || (s.scale.array() <= 0).any() || !s.weights.allFinite() ||
-        !s.bias.allFinite())
-      return Status::Corrupt("non-finite or non-positive numbers");
-    RMX_ASSIGN_OR_RETURN(s.trained_instances, core::IntField(p, "trained_instances"));
-    RMX_ASSIGN_OR_RETURN(s.trained_camera, core::StringField(p, "camera"));
-    return s;
-  } catch (const std::exception& e) {
-    return Status::Corrupt(std::string("image-classifier payload: ") + e.what());
+    auto img = ic::Sense(batch.x.row(i).transpose(), s.geometry, camera, seed);
+    if (!img.ok() || cv::countNonZero(img->mask) == 0) {
+      out.skipped++;
+      continue;
+    }
+    if (sift) {
+      RMX_ASSIGN_OR_RETURN(cv::Mat d, features::DenseSift(*img, s.sift));
+      if (d.rows == 0) {
+        out.skipped++;
+        continue;
+      }
+      out.descriptors.push_back(d);
+    }
+    out.images.push_back(std::move(img).value());
+    out.labels.push_back(batch.labels[size_t(i)]);
   }
+  return out;
+}
+
+// The rows of feature vectors of sensed images under `s` (its vocabulary).
+Result<MatrixXd> FeatureRows(const State& s, const Sensed& sensed) {
+  MatrixXd f;
+  for (size_t i = 0; i < sensed.images.size(); i++) {
+    RMX_ASSIGN_OR_RETURN(std::vector<double> row, ic::DirectFeatures(sensed.images[i], s.features));
+    if (s.vocabulary) {
+      auto h = s.vocabulary->Encode(sensed.descriptors[i]);
+      row.insert(row.end(), h.begin(), h.end());
+    }
+    if (f.size() == 0) f.resize(long(sensed.images.size()), long(row.size()));
+    f.row(long(i)) = Eigen::Map<const VectorXd>(row.data(), long(row.size())).transpose();
+  }
+  return f;
+}
+
+// The standardisation and, for few enough features, the covariance of the training features.
+void FitMoments(const MatrixXd& f, State* s) {
+  s->mean = f.colwise().mean().transpose();
+  const MatrixXd centred = f.rowwise() - s->mean.transpose();
+  s->scale = centred.array().square().colwise().mean().sqrt().transpose();
+  for (long j = 0; j < s->scale.size(); j++)
+    if (!(s->scale[j] > 1e-9)) s->scale[j] = 1.0;
+  s->cov = f.cols() <= kMaxCoralDims ? MatrixXd(centred.transpose() * centred / double(f.rows())) : MatrixXd();
+}
+
+// One-vs-rest linear SVMs on the standardised features.
+Status FitClassifiers(const MatrixXd& f, const std::vector<std::string>& labels, double cost, State* s) {
+  const MatrixXd z = (f.rowwise() - s->mean.transpose()).array().rowwise() / s->scale.transpose().array();
+  std::vector<int> y;
+  for (const auto& l : labels) {
+    auto it = std::find(s->classes.begin(), s->classes.end(), l);
+    if (it == s->classes.end()) s->classes.push_back(l), it = s->classes.end() - 1;
+    y.push_back(int(it - s->classes.begin()));
+  }
+  s->weights.resize(long(s->classes.size()), z.cols());
+  s->bias.resize(long(s->classes.size()));
+  for (size_t c = 0; c < s->classes.size(); c++) {
+    RMX_ASSIGN_OR_RETURN(auto wb, FitLinear(z, y, int(c), cost));
+    s->weights.row(long(c)) = wb.first.transpose();
+    s->bias[long(c)] = s->classes.size() == 1 ? 0.0 : wb.second;
+  }
+  return Status::Ok();
+}
+
+ic::Adapt AdaptOf(const std::string& name) {
+  return name == "coral" ? ic::Adapt::kCoral : name == "standardise" ? ic::Adapt::kStandardise : ic::Adapt::kOff;
 }
 
 }  // namespace
@@ -218,7 +158,7 @@ bool ImageClassifierLearner::Trained() const { return !state_->classes.empty(); 
 
 const std::vector<std::string>& ImageClassifierLearner::Classes() const { return state_->classes; }
 
-Status ImageClassifierLearner::Train(const core::Dataset& batch) {
+Status ImageClassifierLearner::CheckBatch(const core::Dataset& batch) const {
   RMX_RETURN_IF_ERROR(batch.Validate());
   if (batch.features != ctx_.inputs)
     return Status::InvalidArgument("batch features are not this learner's " + std::to_string(ctx_.inputs.size()) +
@@ -227,79 +167,51 @@ Status ImageClassifierLearner::Train(const core::Dataset& batch) {
   if (long(ctx_.inputs.size()) != geometry.size())
     return Status::InvalidArgument("image classifier '" + ctx_.name + "': " + std::to_string(ctx_.inputs.size()) +
                                    " inputs, but width*height*channels = " + std::to_string(geometry.size()));
+  return Status::Ok();
+}
+
+Status ImageClassifierLearner::Train(const core::Dataset& batch) {
+  RMX_RETURN_IF_ERROR(CheckBatch(batch));
+  const bool labelled = std::any_of(batch.labels.begin(), batch.labels.end(), [](const std::string& l) { return !l.empty(); });
+  if (!labelled && options_.adopt && Trained()) return Calibrate(batch);
   RMX_ASSIGN_OR_RETURN(features::CameraProfile camera, features::FindCameraProfile(options_.camera));
   State s;
   s.geometry = {options_.width, options_.height, options_.channels};
   s.features = options_.features;
   s.sift = {options_.sift_min_side, options_.sift_step, float(options_.sift_size)};
   s.trained_camera = options_.camera;
-  // Sense every labelled image once; descriptors for the vocabulary when the features need one.
-  std::vector<features::Image> images;
-  std::vector<std::string> labels;
-  std::vector<cv::Mat> descriptors;
-  long skipped = 0;
-  const bool sift = UsesSift(s.features);
-  for (long i = 0; i < batch.size(); i++) {
-    if (batch.labels[size_t(i)].empty()) {
-      skipped++;
-      continue;
-    }
-    auto img = Sense(batch.x.row(i).transpose(), s.geometry, camera, ctx_.seed);
-    if (!img.ok() || cv::countNonZero(img->mask) == 0) {
-      skipped++;
-      continue;
-    }
-    if (sift) {
-      RMX_ASSIGN_OR_RETURN(cv::Mat d, features::DenseSift(*img, s.sift));
-      if (d.rows == 0) {
-        skipped++;
-        continue;
-      }
-      descriptors.push_back(d);
-    }
-    images.push_back(std::move(img).value());
-    labels.push_back(batch.labels[size_t(i)]);
-  }
-  if (images.empty()) return Status::InvalidArgument("no usable labelled image in the batch");
-  if (sift) {
+  RMX_ASSIGN_OR_RETURN(Sensed sensed, SenseBatch(batch, s, camera, ctx_.seed, true));
+  if (sensed.images.empty()) return Status::InvalidArgument("no usable labelled image in the batch");
+  if (ic::UsesSift(s.features)) {
     cv::Mat all;
-    cv::vconcat(descriptors, all);
+    cv::vconcat(sensed.descriptors, all);
     RMX_ASSIGN_OR_RETURN(s.vocabulary, features::Vocabulary::Train(all, options_.vocabulary_size, ctx_.seed,
                                                                    options_.vocabulary_samples));
   }
-  MatrixXd f;
-  for (size_t i = 0; i < images.size(); i++) {
-    RMX_ASSIGN_OR_RETURN(std::vector<double> row, DirectFeatures(images[i], s.features));
-    if (sift) {
-      auto h = s.vocabulary->Encode(descriptors[i]);
-      row.insert(row.end(), h.begin(), h.end());
-    }
-    if (f.size() == 0) f.resize(long(images.size()), long(row.size()));
-    f.row(long(i)) = Eigen::Map<const VectorXd>(row.data(), long(row.size())).transpose();
-  }
-  s.mean = f.colwise().mean().transpose();
-  s.scale = ((f.rowwise() - s.mean.transpose()).array().square().colwise().mean().sqrt()).transpose();
-  for (long j = 0; j < s.scale.size(); j++)
-    if (!(s.scale[j] > 1e-9)) s.scale[j] = 1.0;
-  const MatrixXd z = (f.rowwise() - s.mean.transpose()).array().rowwise() / s.scale.transpose().array();
-  std::vector<int> y;
-  for (const auto& l : labels) {
-    auto it = std::find(s.classes.begin(), s.classes.end(), l);
-    if (it == s.classes.end()) s.classes.push_back(l), it = s.classes.end() - 1;
-    y.push_back(int(it - s.classes.begin()));
-  }
-  s.weights.resize(long(s.classes.size()), z.cols());
-  s.bias.resize(long(s.classes.size()));
-  for (size_t c = 0; c < s.classes.size(); c++) {
-    RMX_ASSIGN_OR_RETURN(auto wb, FitLinear(z, y, int(c), options_.c));
-    s.weights.row(long(c)) = wb.first.transpose();
-    s.bias[long(c)] = s.classes.size() == 1 ? 0.0 : wb.second;
-  }
-  s.trained_instances = long(images.size());
+  RMX_ASSIGN_OR_RETURN(MatrixXd f, FeatureRows(s, sensed));
+  FitMoments(f, &s);
+  RMX_RETURN_IF_ERROR(FitClassifiers(f, sensed.labels, options_.c, &s));
+  s.trained_instances = long(sensed.images.size());
   *state_ = std::move(s);
   provenance_ = {};
   train_calls_++;
-  skipped_rows_ += skipped;
+  skipped_rows_ += sensed.skipped;
+  return Status::Ok();
+}
+
+// The correction for this robot's camera, fitted to its own view of the batch's (unlabelled)
+// images through the adopted model's extractor. The classifiers stay as adopted.
+Status ImageClassifierLearner::Calibrate(const core::Dataset& batch) {
+  RMX_ASSIGN_OR_RETURN(features::CameraProfile camera, features::FindCameraProfile(options_.camera));
+  RMX_ASSIGN_OR_RETURN(Sensed sensed, SenseBatch(batch, *state_, camera, ctx_.seed, false));
+  RMX_ASSIGN_OR_RETURN(MatrixXd f, FeatureRows(*state_, sensed));
+  State s = *state_;
+  RMX_RETURN_IF_ERROR(ic::Calibrate(&s, f, options_.camera));
+  *state_ = std::move(s);
+  provenance_.notes["calibrated_images"] = std::to_string(f.rows());
+  provenance_.notes["adapt"] = options_.adapt;
+  train_calls_++;
+  skipped_rows_ += sensed.skipped;
   return Status::Ok();
 }
 
@@ -309,19 +221,16 @@ Result<core::Prediction> ImageClassifierLearner::Predict(const core::Observation
     return Status::InvalidArgument("observation has " + std::to_string(x.x.size()) + " values, the image needs " +
                                    std::to_string(state_->geometry.size()));
   RMX_ASSIGN_OR_RETURN(features::CameraProfile camera, features::FindCameraProfile(options_.camera));
-  RMX_ASSIGN_OR_RETURN(features::Image img, Sense(x.x, state_->geometry, camera, ctx_.seed));
-  RMX_ASSIGN_OR_RETURN(std::vector<double> f, Describe(*state_, img));
-  RMX_ASSIGN_OR_RETURN(VectorXd z, Standardise(*state_, f));
+  RMX_ASSIGN_OR_RETURN(features::Image img, ic::Sense(x.x, state_->geometry, camera, ctx_.seed));
+  RMX_ASSIGN_OR_RETURN(std::vector<double> f, ic::Describe(*state_, img));
+  RMX_ASSIGN_OR_RETURN(VectorXd z, ic::Standardise(*state_, f, AdaptOf(options_.adapt)));
   core::Prediction p;
-  long best = 0;
-  double second = -1e300;
   std::vector<double> scores;
   for (long c = 0; c < long(state_->classes.size()); c++) scores.push_back(Decide(*state_, c, z));
-  for (long c = 1; c < long(scores.size()); c++)
-    if (scores[size_t(c)] > scores[size_t(best)]) best = c;
+  const long best = long(std::max_element(scores.begin(), scores.end()) - scores.begin());
+  double second = scores.size() == 1 ? 0 : -1e300;
   for (long c = 0; c < long(scores.size()); c++)
     if (c != best) second = std::max(second, scores[size_t(c)]);
-  if (scores.size() == 1) second = 0;
   p.label = state_->classes[size_t(best)];
   p.value = scores[size_t(best)];
   p.certainty = std::tanh(std::max(0.0, scores[size_t(best)] - second) / 2);
@@ -331,25 +240,12 @@ Result<core::Prediction> ImageClassifierLearner::Predict(const core::Observation
 
 Result<core::Model> ImageClassifierLearner::Snapshot() const {
   if (ctx_.inputs.empty()) return Status::FailedPrecondition("image classifier '" + ctx_.name + "' has no inputs");
-  const State& s = *state_;
-  const core::Json payload = {
-      {"geometry", {s.geometry.width, s.geometry.height, s.geometry.channels}},
-      {"features", s.features},
-      {"sift", {{"min_side", s.sift.min_side}, {"step", s.sift.step}, {"size", s.sift.size}}},
-      {"vocabulary", s.vocabulary ? core::BinaryMatrix(s.vocabulary->Centres()) : core::Json(nullptr)},
-      {"mean", core::BinaryVector(s.mean)},
-      {"scale", core::BinaryVector(s.scale)},
-      {"classes", s.classes},
-      {"weights", core::BinaryMatrix(s.weights)},
-      {"bias", core::BinaryVector(s.bias)},
-      {"trained_instances", s.trained_instances},
-      {"camera", s.trained_camera}};
   core::Model m;
   m.kind = std::string(kImageClassifierKind);
   m.schema = kImageClassifierSchema;
   m.feature_space = ctx_.inputs;
   m.provenance = provenance_;
-  m.payload = core::ToCbor(payload);
+  m.payload = ic::EncodeState(*state_);
   return m;
 }
 
@@ -359,7 +255,7 @@ Status ImageClassifierLearner::Restore(const core::Model& model) {
   if (model.schema > kImageClassifierSchema)
     return Status::Unsupported("image-classifier schema " + std::to_string(model.schema) + " is newer than this build's " +
                                std::to_string(kImageClassifierSchema));
-  auto decoded = DecodePayload(model.payload);
+  auto decoded = ic::DecodeState(model.payload, model.schema);
   if (!decoded.ok()) return decoded.status().Annotate("image-classifier model");
   State s = std::move(decoded).value();
   if (long(model.feature_space.size()) != s.geometry.size())
@@ -375,11 +271,14 @@ Status ImageClassifierLearner::Restore(const core::Model& model) {
   return Status::Ok();
 }
 
+// With merge = adopt the peer's classifier replaces ours; a correction fitted before is kept when
+// the peer extracts the same features (same spec, no vocabulary) and refitted to the peer's
+// covariance, else dropped (train on unlabelled images again to refit it).
 Result<MergeReport> ImageClassifierLearner::Merge(const core::Model& peer, const core::Mapping&) {
   if (!options_.adopt) return Status::Unsupported("image classifier '" + ctx_.name + "' does not adopt models (merge: off)");
   if (peer.kind != kImageClassifierKind) return Status::InvalidArgument("a '" + peer.kind + "' model is not an image classifier");
   if (peer.schema > kImageClassifierSchema) return Status::Unsupported("newer image-classifier schema");
-  auto s = DecodePayload(peer.payload);
+  auto s = ic::DecodeState(peer.payload, peer.schema);
   if (!s.ok()) return s.status().Annotate("image-classifier model");
   if (peer.feature_space != ctx_.inputs)
     return Status::InvalidArgument("peer model's image geometry " + std::to_string(s->geometry.width) + "x" +
@@ -390,19 +289,28 @@ Result<MergeReport> ImageClassifierLearner::Merge(const core::Model& peer, const
     r.summary = "peer model has no class";
     return r;
   }
+  const bool keep = state_->own_mean.size() == s->mean.size() && s->features == state_->features && !s->vocabulary;
+  const State own = *state_;
   const std::string peer_camera = s->trained_camera;
   *state_ = std::move(s).value();
+  state_->own_mean.resize(0), state_->own_scale.resize(0), state_->own_cov.resize(0, 0);
+  if (keep) {
+    state_->own_mean = own.own_mean, state_->own_scale = own.own_scale, state_->own_cov = own.own_cov;
+    state_->calibration_images = own.calibration_images, state_->calibrated_camera = own.calibrated_camera;
+  }
+  ic::DeriveCoral(state_.get());
   provenance_ = {};
   provenance_.sources.push_back({peer.owner, peer.learner, peer.version, ""});
   provenance_.chain_depth = peer.provenance.chain_depth + 1;
   provenance_.notes["transfer"] = "direct";
   provenance_.notes["trained_on_camera"] = peer_camera;
   provenance_.notes["applied_on_camera"] = options_.camera;
+  if (keep) provenance_.notes["calibrated_images"] = std::to_string(state_->calibration_images);
   for (const auto& [k, v] : peer.provenance.notes)
     if (k == "chain") provenance_.notes["chain"] = v;
   r.changed = true;
   r.summary = "adopted " + core::ModelId(peer.owner, peer.learner, peer.version) + " (trained on camera " + peer_camera +
-              ", applied on " + options_.camera + ")";
+              ", applied on " + options_.camera + (keep ? ", corrected by this robot's calibration" : "") + ")";
   r.provenance = provenance_;
   return r;
 }
@@ -414,7 +322,8 @@ LearnerStats ImageClassifierLearner::Stats() const {
   st.figures = {{"classes", double(state_->classes.size())},
                 {"feature_dims", double(state_->mean.size())},
                 {"vocabulary_words", state_->vocabulary ? double(state_->vocabulary->size()) : 0.0},
-                {"skipped_rows", double(skipped_rows_)}};
+                {"skipped_rows", double(skipped_rows_)},
+                {"calibration_images", double(state_->calibration_images)}};
   return st;
 }
 
@@ -439,7 +348,8 @@ KindInfo ImageClassifierLearnerKind() {
        "feature extractor: masked mean colour (mean-rgb, mean-hsv), Gabor texture (gabor), SIFT bag of visual words (sift-bow), or two joined by +",
        -1e300, 1e300, specs},
       {"camera", core::OptionType::kString, std::string("good"),
-       "camera profile the robot senses through (degraded = hue and saturation halved, half resolution)", -1e300, 1e300, cameras},
+       "camera profile the robot senses through (degraded = half resolution, washed-out colour, noise; hue-halved = the "
+       "thesis's literal modification)", -1e300, 1e300, cameras},
       {"vocabulary_size", core::OptionType::kInt, int64_t{500}, "visual words (k of the k-means vocabulary)", 1, 100000, {}},
       {"vocabulary_samples", core::OptionType::kInt, int64_t{20000}, "at most this many SIFT descriptors go into k-means", 10, 10000000, {}},
       {"sift_step", core::OptionType::kInt, int64_t{8}, "dense SIFT grid step in pixels (after upscaling)", 1, 1024, {}},
@@ -449,6 +359,10 @@ KindInfo ImageClassifierLearnerKind() {
       {"merge", core::OptionType::kString, std::string("off"),
        "off: received models are only stored; adopt: a peer's model replaces ours and is applied to our camera's images (non-co-located transfer)",
        -1e300, 1e300, {"off", "adopt"}},
+      {"adapt", core::OptionType::kString, std::string("coral"),
+       "with merge = adopt, training on unlabelled images of this robot fits a correction for its camera: coral (covariances "
+       "aligned, Sun et al. 2016; per feature above 64 features), standardise (per feature), off", -1e300, 1e300,
+       {"coral", "standardise", "off"}},
   };
   // clang-format on
   k.create = [](const LearnerContext& ctx, const core::Options& o) -> std::unique_ptr<Learner> {
@@ -465,6 +379,7 @@ KindInfo ImageClassifierLearnerKind() {
     io.sift_min_side = int(o.GetInt("sift_min_side"));
     io.c = o.GetNumber("c");
     io.adopt = o.GetString("merge") == "adopt";
+    io.adapt = o.GetString("adapt");
     return std::make_unique<ImageClassifierLearner>(ctx, io);
   };
   return k;

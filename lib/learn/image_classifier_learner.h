@@ -27,14 +27,16 @@ struct KindInfo;
 struct ImageClassifierState;  // image_classifier_learner.cc
 
 inline constexpr std::string_view kImageClassifierKind = "image-classifier";
-inline constexpr uint32_t kImageClassifierSchema = 1;
+// 2 adds the trainer's feature covariance and a robot's camera calibration; 1 still reads.
+inline constexpr uint32_t kImageClassifierSchema = 2;
 
 // Options: "width", "height", "channels" (3 RGB, 4 RGB + mask, 1 grey; the inputs must be the
 // domain's width·height·channels pixels), "features" (mean-rgb, mean-hsv, gabor, sift-bow, or two of
 // them joined by +), "camera" (a features::CameraProfiles() name, default good), "vocabulary_size"
 // (500), "vocabulary_samples" (20000 descriptors at most go into k-means), "sift_step" (8),
 // "sift_size" (16), "sift_min_side" (64: small images are upscaled first), "c" (1: SVM cost),
-// "merge" (off | adopt: a peer's model replaces ours, applied to our camera's images).
+// "merge" (off | adopt: a peer's model replaces ours, applied to our camera's images), "adapt"
+// (coral | standardise | off: the correction an adopting robot fits on its own unlabelled images).
 KindInfo ImageClassifierLearnerKind();
 
 struct ImageClassifierOptions {
@@ -48,6 +50,7 @@ struct ImageClassifierOptions {
   int sift_min_side = 64;
   double c = 1.0;
   bool adopt = false;
+  std::string adapt = "coral";
 };
 
 // Prediction: f_c(x) = w_c · z(x) + b_c, z = standardised features; label = argmax f_c; certainty =
@@ -62,7 +65,10 @@ class ImageClassifierLearner : public Learner {
   bool Trained() const override;
 
   // Unlabelled rows and images the extractor cannot describe (an empty mask after the camera's
-  // degradation, no SIFT keypoint in the mask) are skipped and counted ("skipped_rows").
+  // degradation, no SIFT keypoint in the mask) are skipped and counted ("skipped_rows"). With
+  // merge = adopt, a batch with no label at all given to a learner that holds an (adopted) model
+  // calibrates instead: the camera correction of `adapt` is fitted to this robot's view of the
+  // images, and the classifiers stay as adopted (kInvalidArgument for fewer than two usable images).
   // kInvalidArgument when the batch's features are not the inputs, or fewer than one usable
   // labelled image remains, or the vocabulary would have more words than descriptors; kInternal when
   // OpenCV fails. The learner is unchanged on failure.
@@ -77,13 +83,18 @@ class ImageClassifierLearner : public Learner {
   Status Restore(const core::Model& model) override;
   // With merge = adopt: the peer's classifier replaces ours (same geometry required:
   // kInvalidArgument), provenance = the peer model, depth + 1, notes transfer = direct and the
-  // cameras. changed = false for a peer model with no class. kUnsupported with merge = off.
+  // cameras. changed = false for a peer model with no class. kUnsupported with merge = off. A camera
+  // correction fitted before is kept (refitted to the peer's covariance) when the peer's model
+  // extracts the same features without a vocabulary; otherwise it is dropped.
   Result<MergeReport> Merge(const core::Model& peer, const core::Mapping& mapping) override;
   LearnerStats Stats() const override;
 
   const std::vector<std::string>& Classes() const;
 
  private:
+  Status CheckBatch(const core::Dataset& batch) const;
+  Status Calibrate(const core::Dataset& batch);
+
   LearnerContext ctx_;
   ImageClassifierOptions options_;
   std::unique_ptr<ImageClassifierState> state_;  // never null

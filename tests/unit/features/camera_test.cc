@@ -22,8 +22,25 @@ TEST(Camera, GoodIsIdentity) {
   EXPECT_EQ(cv::norm(in.bgr, out.bgr, cv::NORM_INF), 0);
 }
 
-TEST(Camera, DegradedHalvesHueAndSaturation) {
+TEST(Camera, DegradedWashesColourOutWithoutTurningIt) {
   auto p = FindCameraProfile("degraded");
+  ASSERT_TRUE(p.ok());
+  // Pure blue keeps its hue (240°); saturation halves; brightness is pulled towards mid grey
+  // (V 255 -> 128 + 0.7·127); the noise (sd 8) averages out over the patch.
+  auto hsv = MeanHsv(Degrade(Solid({255, 0, 0}, 32), *p, 1));
+  ASSERT_TRUE(hsv.ok());
+  EXPECT_NEAR((*hsv)[0], 240.0, 4.0);
+  EXPECT_NEAR((*hsv)[1], 0.5, 0.05);
+  EXPECT_NEAR((*hsv)[2], (128 + 0.7 * 127) / 255.0, 0.03);
+  for (const cv::Scalar& c : {cv::Scalar(0, 140, 255), cv::Scalar(0, 220, 230), cv::Scalar(200, 40, 120)}) {
+    auto before = MeanHsv(Solid(c, 32)), after = MeanHsv(Degrade(Solid(c, 32), *p, 2));
+    ASSERT_TRUE(before.ok() && after.ok());
+    EXPECT_NEAR((*after)[0], (*before)[0], 6.0) << "orange, yellow and purple keep their hue";
+  }
+}
+
+TEST(Camera, HueHalvedTurnsTheColourWheelAsTheThesisDid) {
+  auto p = FindCameraProfile("hue-halved");
   ASSERT_TRUE(p.ok());
   // Pure blue: H 240°, S 1 -> H 120° (green), S 0.5.
   auto hsv = MeanHsv(Degrade(Solid({255, 0, 0}), *p, 1));

@@ -122,9 +122,9 @@ TEST(ImageClassifier, SiftBagOfWordsSeparatesTextures) {
   }
 }
 
-TEST(ImageClassifier, DegradedCameraSeesBlueAsGreen) {
-  // Trained on a good camera; adopted by a robot whose camera halves hue: blue (240°) is sensed at
-  // 120°, green's hue. The known answer of the thesis's non-co-located failure.
+TEST(ImageClassifier, HueHalvedCameraSeesBlueAsGreen) {
+  // Trained on a good camera; adopted by a robot whose camera halves hue (the thesis's literal
+  // modification): blue (240°) is sensed at 120°, green's hue.
   auto good = Make({{"features", std::string("mean-hsv")}});
   ASSERT_TRUE(good->Train(Colours(10, 1)).ok());
   auto m = good->Snapshot();
@@ -132,13 +132,13 @@ TEST(ImageClassifier, DegradedCameraSeesBlueAsGreen) {
   m->owner = "teacher";
   m->learner = "img";
   m->version = 4;
-  auto bad = Make({{"features", std::string("mean-hsv")}, {"camera", std::string("degraded")}, {"merge", std::string("adopt")}});
+  auto bad = Make({{"features", std::string("mean-hsv")}, {"camera", std::string("hue-halved")}, {"merge", std::string("adopt")}});
   auto r = bad->Merge(*m, core::Mapping::Identity());
   ASSERT_TRUE(r.ok()) << r.status().ToString();
   EXPECT_TRUE(r->changed);
   EXPECT_EQ(r->provenance.chain_depth, 1u);
   EXPECT_EQ(r->provenance.notes.at("transfer"), "direct");
-  EXPECT_EQ(r->provenance.notes.at("applied_on_camera"), "degraded");
+  EXPECT_EQ(r->provenance.notes.at("applied_on_camera"), "hue-halved");
   ASSERT_EQ(r->provenance.sources.size(), 1u);
   EXPECT_EQ(r->provenance.sources[0].owner, "teacher");
   auto p = bad->Predict({"", {}, Colours(1, 9).x.row(3).transpose()});
@@ -172,6 +172,77 @@ TEST(ImageClassifier, RefusesBadModelsAndInputs) {
   Registry reg;
   RegisterBuiltinKinds(reg);
   EXPECT_TRUE(reg.Validate(*m).ok());
+}
+
+// A model trained on a good camera, as its robot publishes it.
+core::Model Published(const std::string& features, uint32_t seed) {
+  auto good = Make({{"features", features}});
+  EXPECT_TRUE(good->Train(Colours(12, seed)).ok());
+  core::Model m = *good->Snapshot();
+  m.owner = "teacher";
+  m.learner = "img";
+  m.version = 1;
+  return m;
+}
+
+core::Dataset Unlabelled(core::Dataset d) {
+  for (auto& l : d.labels) l.clear();
+  return d;
+}
+
+// A camera that washes colour out (and adds noise, at half resolution): yellow (saturated) and red
+// move towards the unsaturated greys the trainer's classifiers never saw. Fitting the correction on
+// this robot's own unlabelled images brings the adopted model back.
+TEST(ImageClassifier, AdoptedModelIsCorrectedForTheCameraFromOwnUnlabelledImages) {
+  const core::Model m = Published("mean-hsv", 1);
+  const core::Dataset test = Colours(15, 7);
+  double accuracy[3];
+  const char* modes[3] = {"off", "standardise", "coral"};
+  for (int k = 0; k < 3; k++) {
+    auto student = Make({{"features", std::string("mean-hsv")}, {"camera", std::string("washed-out")},
+                         {"merge", std::string("adopt")}, {"adapt", std::string(modes[k])}});
+    ASSERT_TRUE(student->Merge(m, core::Mapping::Identity()).ok());
+    const double adopted = Accuracy(*student, test);
+    ASSERT_TRUE(student->Train(Unlabelled(Colours(10, 5))).ok()) << modes[k];  // calibrates, keeps the classes
+    EXPECT_EQ(student->Stats().figures[4], (std::pair<std::string, double>{"calibration_images", 40}));
+    accuracy[k] = Accuracy(*student, test);
+    if (k == 0) {
+      EXPECT_EQ(accuracy[k], adopted);  // off: the calibration changes nothing
+    }
+  }
+  EXPECT_LT(accuracy[0], 0.9);
+  EXPECT_GT(accuracy[1], accuracy[0]);
+  EXPECT_GE(accuracy[2], 0.95);
+}
+
+TEST(ImageClassifier, TheCalibrationTravelsAndSurvivesAnAdoptionOfTheSameFeatures) {
+  auto student = Make({{"features", std::string("mean-hsv")}, {"camera", std::string("washed-out")},
+                       {"merge", std::string("adopt")}});
+  // Unlabelled images before any adopted model: nothing to calibrate, nothing to learn from.
+  EXPECT_TRUE(test::IsError(student->Train(Unlabelled(Colours(3, 1))), Code::kInvalidArgument, "no usable labelled image"));
+  ASSERT_TRUE(student->Merge(Published("mean-hsv", 1), core::Mapping::Identity()).ok());
+  EXPECT_TRUE(test::IsError(student->Train(Unlabelled(Colours(1, 1)).Slice(0, 1)), Code::kInvalidArgument, "two"));
+  ASSERT_TRUE(student->Train(Unlabelled(Colours(10, 5))).ok());
+  const core::Dataset test = Colours(10, 7);
+  const double corrected = Accuracy(*student, test);
+  const core::Model snap = *student->Snapshot();
+  auto back = Make({{"features", std::string("mean-hsv")}, {"camera", std::string("washed-out")}, {"merge", std::string("adopt")}});
+  ASSERT_TRUE(back->Restore(snap).ok());
+  EXPECT_EQ(Accuracy(*back, test), corrected);
+  // A newer model of the teacher: the correction is kept and refitted to its covariance.
+  auto r = student->Merge(Published("mean-hsv", 2), core::Mapping::Identity());
+  ASSERT_TRUE(r.ok());
+  EXPECT_NE(r->summary.find("corrected"), std::string::npos) << r->summary;
+  EXPECT_GE(Accuracy(*student, test), 0.95);
+  // Schema 1 (no covariance, no calibration) still restores.
+  core::Model v1 = snap;
+  core::Json j = *core::FromCbor(v1.payload);
+  j.erase("cov");
+  j.erase("calibration");
+  v1.payload = core::ToCbor(j);
+  v1.schema = 1;
+  ASSERT_TRUE(back->Restore(v1).ok());
+  EXPECT_EQ(back->Stats().figures[4].second, 0);
 }
 
 }  // namespace
