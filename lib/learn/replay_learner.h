@@ -58,7 +58,7 @@ struct ReplayLearnerOptions {
   bool consistent = false;      // replay a sample only when its own class also wins argmax_k f_k
   bool scale_samples = true;    // replay max(N, the class's real samples), at most kMaxReplay, per class
   int reservoir = 1000;         // real samples per class kept in the model and replayed as they are
-  bool share_reservoir = false;  // EXTRACT gives peers the reservoir's rows too (off: decoded samples only)
+  bool share_reservoir = true;  // EXTRACT gives peers the reservoir's rows too (off: decoded samples only)
   bool distill = true;          // replayed rows train every f_k towards the belief of the model that made them
   bool adopt_classes = false;   // a class new to the merge starts from the peer's networks
   std::vector<std::string> labels;  // the declared label set; empty = any label

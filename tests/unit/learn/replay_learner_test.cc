@@ -133,9 +133,9 @@ TEST(ReplayKind, DefaultsAreThoseMeasuredOnRealDataAndThePapersWhereTheyServe) {
   EXPECT_EQ(o->GetInt("epochs"), 20);
   EXPECT_EQ(o->GetInt("generator_epochs"), 50);
   EXPECT_DOUBLE_EQ(o->GetNumber("acceptance"), 0.5);
-  for (const char* on : {"normalise", "gaussian_code", "residual_noise", "scale_samples", "distill"})
+  for (const char* on : {"normalise", "gaussian_code", "residual_noise", "scale_samples", "distill", "share_reservoir"})
     EXPECT_TRUE(o->GetBool(on)) << on;
-  for (const char* off : {"consistent", "adopt_classes", "balance", "share_reservoir"}) EXPECT_FALSE(o->GetBool(off)) << off;
+  for (const char* off : {"consistent", "adopt_classes", "balance"}) EXPECT_FALSE(o->GetBool(off)) << off;
   EXPECT_EQ(o->GetInt("reservoir"), 1000);
   const ReplayLearnerOptions d;  // the struct's defaults are the kind's
   EXPECT_EQ(d.discriminator_hidden, kAutoLayers);

@@ -54,7 +54,8 @@ std::vector<Ablation> Variants() {
   return {
       v("defaults", "the learner's defaults", Json::object()),
       v("no reservoir", "replay own classes from their generators only (reservoir 0)", {{"reservoir", 0}}, true),
-      v("reservoir shared", "EXTRACT also sends the reservoir's real samples to peers", {{"share_reservoir", true}}),
+      v("reservoir kept", "the reservoir stays on the robot: peers get decoded samples only (share_reservoir off)",
+        {{"share_reservoir", false}}),
       v("reservoir 50", "keep 50 real samples per class", {{"reservoir", 50}}, true),
       v("no distillation", "replayed samples train with hard targets (Alg. 1)", {{"distill", false}}),
       v("no residual noise", "decoded samples without the reconstruction residual", {{"residual_noise", false}}),
