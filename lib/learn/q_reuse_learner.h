@@ -41,7 +41,7 @@
 namespace rmx::learn {
 
 struct KindInfo;   // learn/registry.h
-struct QFunction;  // a CMAC plus the sources it rests on; defined in q_reuse_learner.cc
+struct QFunction;  // a CMAC plus the sources it rests on (learn/q_function.h)
 
 inline constexpr std::string_view kQReuseKind = "q-reuse";
 inline constexpr uint32_t kQReuseSchema = 1;
