@@ -129,7 +129,7 @@ core::Bytes EncodeReplayPayload(const ReplayPayload& p) {
                           : Json{{"mean", core::BinaryVector(p.scaler.mean.transpose())},
                                  {"scale", core::BinaryVector(p.scaler.scale.transpose())}};
   const Json payload = {{"inputs", p.inputs}, {"labels", p.labels},       {"updates", p.updates},
-                        {"scaler", scaler},   {"classes", std::move(classes)}};
+                        {"scaler", scaler},   {"classes", std::move(classes)}, {"share_reservoir", p.share_reservoir}};
   return core::ToCbor(payload);
 }
 
@@ -144,6 +144,10 @@ Result<ReplayPayload> DecodeReplayPayload(const core::Bytes& payload, uint32_t s
   const long dims = long(d.inputs.size());
   if (schema >= 2) {
     RMX_ASSIGN_OR_RETURN(d.scaler, DecodeScaler(j, dims));
+    if (j.contains("share_reservoir")) {
+      if (!j["share_reservoir"].is_boolean()) return Status::Corrupt("share_reservoir is not a boolean");
+      d.share_reservoir = j["share_reservoir"].get<bool>();
+    }
   }
   RMX_ASSIGN_OR_RETURN(const Json* cj, core::Field(j, "classes"));
   if (!cj->is_array()) return Status::Corrupt("classes is not an array");

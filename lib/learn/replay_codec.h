@@ -1,7 +1,7 @@
 // The payload of a "replay" model (learn/replay_learner.h), binary CBOR with every weight a binary
 // little-endian matrix (core/cbor.h; nets as learn/mlp.h EncodeMlp). Schema 2:
 //   {"inputs": [dimension names], "labels": [declared labels, maybe none], "updates": UPDATEs so far,
-//    "scaler": {"mean": D, "scale": D} or null (identity),
+//    "scaler": {"mean": D, "scale": D} or null (identity), "share_reservoir": bool (absent = true),
 //    "classes": [{"name", "count": samples it last trained on, "support": real samples behind it,
 //                 "encoder": D -> Z, "decoder": Z -> D, "discriminator": D -> 2 (softmax),
 //                 "residual": D or null, "reservoir": n x D matrix or null, "reservoir_seen"}]}
@@ -22,6 +22,7 @@ struct ReplayPayload {
   uint64_t updates = 0;
   ReplayScaler scaler;
   std::vector<ReplayClass> classes;
+  bool share_reservoir = true;  // the owner lets peers merge its reservoir's rows
 };
 
 core::Bytes EncodeReplayPayload(const ReplayPayload& p);

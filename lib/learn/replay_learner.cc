@@ -214,7 +214,7 @@ ReplayLearner::Plan ReplayLearner::PlanUpdate(const core::Dataset& data, const P
     p.c.push_back(StackRows({&a[l], &pc.kept}, dims));
     p.origin.push_back(std::move(origin));
     const ReplayClass* theirs = peer ? Named(peer->classes, pc.label) : nullptr;
-    p.real.push_back(!peer ? a[l] : theirs ? theirs->reservoir : MatrixXd(0, dims));
+    p.real.push_back(!peer ? a[l] : theirs && peer->shares_reservoir ? theirs->reservoir : MatrixXd(0, dims));
     p.support_gain.push_back(!peer ? a[l].rows() : theirs ? theirs->support : 0);
     p.trace.classes.push_back(std::move(pc));
   }
@@ -411,7 +411,7 @@ Result<core::Model> ReplayLearner::Snapshot() const {
   m.schema = kReplaySchema;
   m.feature_space = inputs_;
   m.provenance = provenance_;
-  m.payload = EncodeReplayPayload({inputs_, options_.labels, updates_, scaler_, classes_});
+  m.payload = EncodeReplayPayload({inputs_, options_.labels, updates_, scaler_, classes_, options_.share_reservoir});
   return m;
 }
 
@@ -433,6 +433,7 @@ Status ReplayLearner::Restore(const core::Model& model) {
   scaler_ = std::move(decoded->scaler);
   classes_ = std::move(decoded->classes);
   updates_ = decoded->updates;
+  owner_shares_reservoir_ = decoded->share_reservoir;
   provenance_ = model.provenance;
   trace_ = {};
   return Status::Ok();
@@ -479,13 +480,15 @@ Result<MergeReport> ReplayLearner::Merge(const core::Model& peer, const core::Ma
     return report;
   }
   // The peer's options do not travel: N and the acceptance threshold of EXTRACT are this learner's.
+  // Its reservoir is merged only when both the peer and this learner share reservoirs.
   source.options_ = options_;
+  source.options_.share_reservoir = options_.share_reservoir && source.owner_shares_reservoir_;
   const core::Dataset extracted = source.Extract(Mix(ctx_.seed ^ kExtractSalt, updates_));
   if (extracted.empty()) {
     report.summary = "no sample decoded from peer model " + id + " passed its discriminators: nothing to merge";
     return report;
   }
-  const Peer from{source.scaler_, source.classes_};
+  const Peer from{source.scaler_, source.classes_, source.options_.share_reservoir};
   RMX_RETURN_IF_ERROR(UpdateWith(extracted, &from).Annotate("merge " + id));
   merges_++;
 

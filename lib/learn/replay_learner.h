@@ -58,7 +58,11 @@ struct ReplayLearnerOptions {
   bool consistent = false;      // replay a sample only when its own class also wins argmax_k f_k
   bool scale_samples = true;    // replay max(N, the class's real samples), at most kMaxReplay, per class
   int reservoir = 1000;         // real samples per class kept in the model and replayed as they are
-  bool share_reservoir = true;  // EXTRACT gives peers the reservoir's rows too (off: decoded samples only)
+  // EXTRACT gives peers the reservoir's rows too (off: decoded samples only). A model carries its
+  // owner's choice and a peer merges the rows only when both share. The rows travel with the model
+  // either way (the robot's own store restarts from it): off keeps them out of peers' models, not
+  // off the wire.
+  bool share_reservoir = true;
   bool distill = true;          // replayed rows train every f_k towards the belief of the model that made them
   bool adopt_classes = false;   // a class new to the merge starts from the peer's networks
   std::vector<std::string> labels;  // the declared label set; empty = any label
@@ -171,6 +175,7 @@ class ReplayLearner : public Learner {
   struct Peer {
     ReplayScaler scaler;
     std::vector<ReplayClass> classes;
+    bool shares_reservoir = true;  // its reservoirs' rows are in EXTRACT and may be kept here
   };
   struct Plan;  // one UPDATE's working sets (replay_learner.cc)
   // Where a row an UPDATE trains on came from: real data, decoded by this model, decoded by the peer.
@@ -195,6 +200,7 @@ class ReplayLearner : public Learner {
   ReplayScaler scaler_;  // identity until the first UPDATE with normalise
   std::vector<ReplayClass> classes_;
   uint64_t updates_ = 0;  // UPDATEs so far; seeds the next one's generator
+  bool owner_shares_reservoir_ = true;  // of a restored model: whether its owner shares its reservoir
   core::Provenance provenance_;
   ReplayUpdateTrace trace_;
   long train_calls_ = 0, merges_ = 0, skipped_rows_ = 0;

@@ -164,8 +164,12 @@ std::vector<TerrainSegment> MakeArea(CaveArea area, uint64_t seed, const CaveOpt
         std::acos(std::clamp(std::cos(s.pitch_deg / kDeg) * std::cos(s.roll_deg / kDeg), -1.0, 1.0)) * kDeg;
     s.tilt_cost = std::max(0.0, tilt + kTiltNoiseDeg * Normal(rng));
 
+    const double slope = std::atan(fit[0]) * kDeg, cross = std::atan(fit[1]) * kDeg;  // of the plane
+    const double walker = kUphillFactor * std::max(0.0, slope) + kDownhillFactor * std::max(0.0, -slope) +
+                          kCrossSlopeFactor * std::fabs(cross) + kStepDegPerCm * std::pow(rough_cm, kStepExponent);
+    const double slows = (1 - o.policy_divergence) * tilt + o.policy_divergence * walker;
     const double slowdown =
-        1 + kSlowdownPerDeg * tilt + (prof.sand ? kSandSlowdown + kSandSlowdownPerCm * ripple_cm : 0.0);
+        1 + kSlowdownPerDeg * slows + (prof.sand ? kSandSlowdown + kSandSlowdownPerCm * ripple_cm : 0.0);
     const double velocity = kCommandedVelocity / slowdown;
     const double dt = length / velocity * (1 + kTimingNoise * Normal(rng));
     s.slowdown = kCommandedVelocity * dt / length;  // c_s of eq. (4)
@@ -215,6 +219,8 @@ Result<CaveTerrain> CaveTerrain::Make(uint64_t seed, const CaveOptions& options)
     return Status::InvalidArgument("cave terrain: cell_m must be positive");
   if (!(options.sensor_noise_m >= 0) || !std::isfinite(options.sensor_noise_m))
     return Status::InvalidArgument("cave terrain: sensor_noise_m must be >= 0");
+  if (!(options.policy_divergence >= 0) || !(options.policy_divergence <= 1))
+    return Status::InvalidArgument("cave terrain: policy_divergence must be in [0, 1]");
   CaveTerrain t(seed, options);
   for (CaveArea a : kCaveAreas) t.areas_[size_t(a)] = MakeArea(a, seed, options);
   return t;

@@ -42,9 +42,18 @@ enum class CostPolicy {
   kSlowdown,  // the teacher's: kTeacherCostScale · median of v_cmd·Δt/s over consecutive segments (eq. 4)
 };
 
-// The slowdown v_cmd·Δt/s is about 1 + tilt/10 on packed ground; ten times it runs roughly parallel
-// to the tilt cost, so that a constant κ (about -10 here) relates the two policies as eq. (2) assumes.
+// The slowdown v_cmd·Δt/s is about 1 + g/10 on packed ground, where g is what slows the teacher:
+// with policy_divergence 0 its tilt, so that ten times the slowdown runs parallel to the student's
+// tilt cost and a constant κ (about -10 here) relates the two policies exactly as eq. (2) assumes;
+// with divergence 1 what a walking robot's speed depends on and its attitude does not: the slope
+// along its path (uphill costs more than downhill), the cross slope, and stepping over rocks
+// (growing faster than linearly with their size). The paper's robots measured different things.
 inline constexpr double kTeacherCostScale = 10.0;
+inline constexpr double kUphillFactor = 1.5;     // per degree of slope up the path
+inline constexpr double kDownhillFactor = 0.5;   // per degree of slope down it
+inline constexpr double kCrossSlopeFactor = 0.5; // per degree of roll
+inline constexpr double kStepDegPerCm = 1.2;     // per cm^kStepExponent of roughness
+inline constexpr double kStepExponent = 1.5;
 
 struct TerrainSegment {
   std::string id;             // context id shared by every robot: "<area>/<index>", e.g. "hall/17"
@@ -67,6 +76,8 @@ struct CaveOptions {
                                  //   by half, as a walking robot's successive map windows do)
   int median_window = 3;         // n of eq. (4): segments i-1..i+1 (clipped at the path's ends)
   double sensor_noise_m = 0.002; // sd of each robot's own elevation noise (Observe)
+  double policy_divergence = 0;  // 0: the teacher's slowdown follows its tilt; 1: what slows a walker
+                                 //   (see kTeacherCostScale); in between, a mix
 };
 
 // The cost of a segment under a policy.

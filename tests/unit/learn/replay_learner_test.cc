@@ -713,6 +713,16 @@ TEST(ReplayLearner, TheReservoirTravelsAndReplaysRealSamples) {
   ASSERT_TRUE(keeps.Train(Join(red, black)).ok());
   const core::Dataset private_ex = keeps.Extract(9);
   for (const auto& id : private_ex.context_ids) EXPECT_NE(id, kReservoirTag);
+  // A model carries its owner's choice: a sharing target merges the rows of a sharing peer only.
+  auto reservoir_rows = [](const ReplayLearner& t) { return t.Stats().figures[6].second; };
+  for (const bool shares : {true, false}) {
+    ReplayLearnerOptions t = o;
+    t.share_reservoir = true;
+    ReplayLearner target = Make({"r", "g", "b"}, t, 7);
+    ASSERT_TRUE(target.Train(Cluster(kWhite, "white", 30, 8)).ok());
+    ASSERT_TRUE(target.Merge(Snap(shares ? l : keeps), core::Mapping::Identity()).ok());
+    EXPECT_EQ(reservoir_rows(target), shares ? 30 + 40 + 30 : 30) << (shares ? "shared" : "kept");
+  }
   // Replay in the next UPDATE includes the reservoir.
   ASSERT_TRUE(l.Train(Cluster(kWhite, "hard", 30, 3)).ok());
   EXPECT_EQ(l.LastUpdate().classes[0].reservoir, 40);

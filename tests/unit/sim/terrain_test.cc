@@ -115,6 +115,37 @@ TEST(Terrain, PoliciesAreRelatedByAnOffsetOnPackedGround) {
   EXPECT_LT(Mean(t.Segments(CaveArea::kChiffon), diff), Mean(t.Segments(CaveArea::kHall), diff) - 0.5);
 }
 
+TEST(Terrain, ADivergentTeacherMeasuresWhatSlowsAWalkerNotAnOffsetOfTheTilt) {
+  CaveOptions exact, walker;
+  exact.segments_per_area = walker.segments_per_area = 300;
+  walker.policy_divergence = 1;
+  const CaveTerrain a = *CaveTerrain::Make(6, exact), b = *CaveTerrain::Make(6, walker);
+  // The terrain and the student's cost are the same; only the teacher's cost changes.
+  for (CaveArea area : kCaveAreas)
+    for (size_t i = 0; i < a.Segments(area).size(); i++) {
+      ASSERT_EQ(a.Segments(area)[i].elevation, b.Segments(area)[i].elevation);
+      ASSERT_EQ(a.Segments(area)[i].tilt_cost, b.Segments(area)[i].tilt_cost);
+    }
+  const auto diff = [](const TerrainSegment& s) { return s.tilt_cost - s.slowdown_cost; };
+  // No constant offset holds any more: the offset on rocky Room is not Hall's, and per segment it
+  // spreads far more than with the exact policy.
+  const double hall = Mean(b.Segments(CaveArea::kHall), diff), room = Mean(b.Segments(CaveArea::kRoom), diff);
+  EXPECT_GT(std::fabs(room - hall), 1.0) << hall << " " << room;
+  auto spread = [&](const CaveTerrain& t) {
+    const auto& segs = t.Segments(CaveArea::kRoom);
+    const double m = Mean(segs, diff);
+    double ss = 0;
+    for (const auto& s : segs) ss += (diff(s) - m) * (diff(s) - m);
+    return std::sqrt(ss / double(segs.size()));
+  };
+  EXPECT_GT(spread(b), 1.4 * spread(a));  // the exact policy spreads too: median window, timing noise
+  // The slowdown follows the walker's terms: uphill costs more than the same slope downhill.
+  EXPECT_GT(kUphillFactor, kDownhillFactor);
+  CaveOptions bad;
+  bad.policy_divergence = 1.5;
+  EXPECT_FALSE(CaveTerrain::Make(1, bad).ok());
+}
+
 TEST(Terrain, EachRobotSeesTheSegmentWithItsOwnNoise) {
   const CaveTerrain t = Make(7, 5);
   const TerrainSegment& s = t.Segments(CaveArea::kRoom)[2];

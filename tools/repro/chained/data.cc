@@ -1,11 +1,12 @@
 // The two data sets, written by rmx-images into the work folder and read back with the same loader
-// rmxctl ingest uses.
+// rmxctl ingest uses; each seed draws other objects (colours) or other digits (a rotation of each
+// class's 500).
 #include <cstdlib>
 #include <filesystem>
 
+#include "common/team.h"
 #include "features/image_folder.h"
 #include "repro.h"
-#include "common/team.h"
 
 namespace rmx::repro {
 namespace {
@@ -23,54 +24,73 @@ Result<core::Dataset> Generate(const std::string& dir, const std::string& args) 
   return Load(dir);
 }
 
+std::string Counts(const DataSet& d) {
+  long shared = 0;
+  for (const auto& s : d.shared) shared += s.size();
+  return std::to_string(d.train.size()) + " taught / " + std::to_string(kHops) + " × " +
+         std::to_string(d.shared.empty() ? 0 : d.shared[0].size()) + " shared (" + std::to_string(shared) +
+         ") / " + std::to_string(d.holdout.size()) + " hold-out / " + std::to_string(d.calibration.size()) +
+         " robot-n's own / " + std::to_string(d.test.size()) + " test";
+}
+
 }  // namespace
 
 std::vector<Arrangement> Arrangements() {
   return {{"same camera", "good", "good"}, {"good -> degraded", "good", "degraded"}, {"degraded -> good", "degraded", "good"}};
 }
 
-Result<DataSet> MakeColours(const Settings& s) {
+Result<DataSet> MakeColours(const Settings& s, int seed) {
   DataSet d;
   d.name = "colours";
   d.features = "mean-hsv";
   d.width = d.height = 24;
   d.channels = 4;
   const int per = s.quick ? 10 : 25;
-  const std::string base = s.workdir + "/data/colours/";
-  auto gen = [&](const std::string& part, const std::string& kinds, int n, int seed) {
+  const std::string base = s.workdir + "/data/colours-" + std::to_string(seed) + "/";
+  auto gen = [&](const std::string& part, const std::string& kinds, int n, int k) {
     return Generate(base + part, "colours --kinds " + kinds + " --per-class " + std::to_string(n) + " --seed " +
-                                     std::to_string(seed) + " --size 24 --prefix " + part + "-");
+                                     std::to_string(100 * seed + k) + " --size 24 --prefix " + part + "-");
   };
   RMX_ASSIGN_OR_RETURN(d.train, gen("train", "train", per, 11));
-  RMX_ASSIGN_OR_RETURN(d.shared, gen("shared", "train", 2 * per, 12));
+  for (int h = 0; h < kHops; h++) {
+    RMX_ASSIGN_OR_RETURN(core::Dataset shared, gen("shared" + std::to_string(h + 1), "train", 2 * per, 21 + h));
+    d.shared.push_back(std::move(shared));
+  }
   RMX_ASSIGN_OR_RETURN(d.holdout, gen("holdout", "train", 5, 13));
+  RMX_ASSIGN_OR_RETURN(d.calibration, gen("own", "train", per, 15));
   RMX_ASSIGN_OR_RETURN(d.test, gen("test", "test", per, 14));
-  d.describe = "6 colours, 24x24 objects with masks on crops of opencv-doc's photos; train, shared and hold-out objects "
-               "are discs, squares and ellipses, test objects triangles, rings and stars (" +
-               std::to_string(d.train.size()) + " taught / " + std::to_string(d.shared.size()) + " shared / " +
-               std::to_string(d.holdout.size()) + " hold-out / " + std::to_string(d.test.size()) + " test)";
+  d.describe = "6 colours, 24x24 objects with masks on crops of opencv-doc's photos; taught, shared, hold-out and "
+               "robot-n's own objects are discs, squares and ellipses, test objects triangles, rings and stars (" +
+               Counts(d) + ")";
   return d;
 }
 
-Result<DataSet> MakeDigits(const Settings& s) {
+Result<DataSet> MakeDigits(const Settings& s, int seed) {
   DataSet d;
   d.name = "digits";
   d.features = "sift-bow";
   d.width = d.height = 20;
   d.channels = 3;
-  const int n = s.quick ? 20 : 60;
-  const std::string base = s.workdir + "/data/digits/";
-  auto gen = [&](const std::string& part, int first, int count) {
+  const int n = s.quick ? 15 : 40;
+  // Each class's 500 digits, cut into disjoint runs from an offset that moves with the seed.
+  const int used = 5 * n + 10 + n / 2, offset = ((seed - 1) * 97) % (500 - used + 1);
+  const std::string base = s.workdir + "/data/digits-" + std::to_string(seed) + "/";
+  int at = offset;
+  auto gen = [&](const std::string& part, int count) {
+    const int first = at;
+    at += count;
     return Generate(base + part, "digits --first " + std::to_string(first) + " --count " + std::to_string(count) +
                                      " --prefix " + part + "-");
   };
-  RMX_ASSIGN_OR_RETURN(d.train, gen("train", 0, n));
-  RMX_ASSIGN_OR_RETURN(d.shared, gen("shared", n, 2 * n));
-  RMX_ASSIGN_OR_RETURN(d.holdout, gen("holdout", 3 * n, 10));
-  RMX_ASSIGN_OR_RETURN(d.test, gen("test", 3 * n + 10, n));
-  d.describe = "opencv-doc's digits.png, 20x20 handwritten digits, disjoint cuts of each class's 500 (" +
-               std::to_string(d.train.size()) + " taught / " + std::to_string(d.shared.size()) + " shared / " +
-               std::to_string(d.holdout.size()) + " hold-out / " + std::to_string(d.test.size()) + " test)";
+  RMX_ASSIGN_OR_RETURN(d.train, gen("train", n));
+  for (int h = 0; h < kHops; h++) {
+    RMX_ASSIGN_OR_RETURN(core::Dataset shared, gen("shared" + std::to_string(h + 1), n));
+    d.shared.push_back(std::move(shared));
+  }
+  RMX_ASSIGN_OR_RETURN(d.holdout, gen("holdout", 10));
+  RMX_ASSIGN_OR_RETURN(d.calibration, gen("own", n / 2));
+  RMX_ASSIGN_OR_RETURN(d.test, gen("test", n));
+  d.describe = "opencv-doc's digits.png, 20x20 handwritten digits, disjoint cuts of each class's 500 (" + Counts(d) + ")";
   return d;
 }
 

@@ -1,8 +1,9 @@
-// docs/results/chained.md and its plots (gnuplot), every figure as measured in this run.
+// docs/results/chained.md, every figure as measured in this run (means ± sd over the seeds).
+#include <cmath>
 #include <cstdio>
-#include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <sstream>
 
 #include "repro.h"
@@ -11,13 +12,22 @@ namespace rmx::repro {
 namespace {
 
 std::string F(double v, int d = 3) {
-  if (v < 0) return "–";
+  if (std::isnan(v)) return "–";
   char b[32];
   std::snprintf(b, sizeof b, "%.*f", d, v);
   return b;
 }
 
-std::string Pct(double v) { return v < 0 ? "–" : F(100 * v, 1) + " %"; }
+// Mean ± sd over the runs of `get` (a fraction shown as a percentage when pct).
+std::string Cell(const std::vector<const RunResult*>& runs, const std::function<double(const RunResult&)>& get,
+                 bool pct = false) {
+  std::vector<double> v;
+  for (const auto* r : runs) v.push_back(get(*r));
+  const tools::SeedSummary s = tools::Summarise(v);
+  if (s.n == 0) return "–";
+  const double k = pct ? 100 : 1;
+  return F(k * s.mean, pct ? 1 : 3) + " ± " + F(k * s.sd, pct ? 1 : 3) + (pct ? " %" : "");
+}
 
 void Confusion(std::ostream& md, const Hop& h) {
   md << "\n| true \\ predicted |";
@@ -32,97 +42,141 @@ void Confusion(std::ostream& md, const Hop& h) {
   }
 }
 
-void Plot(const Settings& s, const std::string& data_set, const std::vector<RunResult>& runs) {
-  const std::string stem = s.out + "/chained-" + data_set;
-  {
-    std::ofstream dat(stem + ".dat");
-    dat << "# hop";
-    for (const auto& r : runs) dat << " \"" << r.arrangement << "\"";
-    dat << "\n";
-    for (int hop = 0; hop < 4; hop++) {
-      dat << hop;
-      for (const auto& r : runs) dat << " " << (r.status.ok() && hop < int(r.chain.size()) ? F(r.chain[size_t(hop)].accuracy, 4) : "NaN");
-      dat << "\n";
+std::string Header(const Settings& s, double seconds) {
+  std::ostringstream md;
+  md << "# Chained learning (Potnis 2018) over DDS\n\n"
+     << "Produced by `" << s.command_line << "` in " << F(seconds / 60, 1) << " min"
+     << (s.quick ? " (**--quick: a smoke run, not the report**)" : "") << ", " << s.seeds
+     << " seeds per data set and camera arrangement; every number below was measured in that run and is also in "
+        "[chained.json](chained.json).\n\n"
+     << "Each run starts five `rmxd` processes on one DDS domain (loopback). `robot-a` is taught from labelled images "
+        "(depth 0). `robot-b`, `robot-c` and `robot-d` learn in a chain, each from the `rmx/Label` labels of the robot "
+        "before it (`teacher` in its config; `rmxctl teach` / `rmxctl train`), on the scenes the two of them see "
+        "through their own cameras — a place of their own per hop, so that a hop's labels are its teacher's "
+        "predictions on scenes that teacher never trained on, and errors carry down the chain. `robot-n` is not "
+        "co-located: it adopts `robot-a`'s published model (`merge: adopt`) and applies it to its own camera's "
+        "images, first **as it is** (the thesis's non-co-located transfer), then **corrected**: trained on "
+        "unlabelled images of its own place (no scene shared with robot-a, no label), it fits CORAL (Sun et al. "
+        "2016: its features whitened with their own covariance and recoloured with the covariance robot-a's model "
+        "carries; per feature for more than 64 features, as the bag of words) and classifies with robot-a's "
+        "classifiers. Cameras (lib/features/camera.cc): `good` = the image as it is; `degraded` = a low-quality "
+        "camera as the thesis describes one: half resolution, washed-out colour (saturation halved, contrast 0.7) "
+        "and sensor noise (sd 8) — it does not rotate hue (the thesis halved the hue too, which turns orange and "
+        "yellow green and blue and purple red: that is the profile `hue-halved`, not used here). Each robot's "
+        "camera noise is its own. Every robot is scored on the same test images through its own camera. "
+        "Precision, recall and F1 are macro averages over the classes of one multi-class decision per image; "
+        "*F1 (thesis)* is 2PR/(P+R) of those macro P and R, the formula the thesis's 0.471 comes from (0.329 and "
+        "0.833, from per-colour binary classifiers); *label accuracy* is how many of the labels a hop trained on "
+        "were right; *hold-out* is the accuracy the hop measured on its own small labelled hold-out.\n\n"
+     << "Thesis (colour classifiers, masked mean RGB): " << F(100 * kThesisHop0, 2) << " % for the robot taught by "
+        "people, " << F(100 * kThesisHop2, 2) << " % after two hops; non-co-located transfer from the low-quality camera "
+        "to the original images: accuracy " << F(100 * kThesisDirectAccuracy, 2) << " %, precision "
+     << kThesisDirectPrecision << ", recall " << kThesisDirectRecall << ", F1 " << kThesisDirectF1 << ".\n\n";
+  return md.str();
+}
+
+std::string Summary(const std::vector<DataSet>& sets, const std::vector<RunResult>& runs) {
+  std::ostringstream md;
+  md << "## Beside the thesis\n\n| data set | cameras | hop 0 | hop 1 | hop 2 | hop 3 | lost per hop (mean of 1–3) | "
+        "thesis, hops 0 → 2 | robot-n as it is: accuracy, F1, F1 (thesis) | robot-n corrected: accuracy, F1, F1 "
+        "(thesis) | thesis, non-co-located F1 |\n|---|---|---|---|---|---|---|---|---|---|---|\n";
+  for (const auto& d : sets)
+    for (const auto& a : Arrangements()) {
+      const auto mine = RunsOf(runs, d.name, a.name);
+      if (mine.empty()) continue;
+      md << "| " << d.name << " | " << a.name << " |";
+      for (size_t h = 0; h <= size_t(kHops); h++)
+        md << " " << Cell(mine, [h](const RunResult& r) { return r.chain[h].accuracy; }, true) << " |";
+      md << " " << Cell(mine, [](const RunResult& r) { return (r.chain[0].accuracy - r.chain[size_t(kHops)].accuracy) / kHops; }, true)
+         << " | " << F(100 * kThesisHop0, 1) << " → " << F(100 * kThesisHop2, 1) << " % | "
+         << Cell(mine, [](const RunResult& r) { return r.direct.accuracy; }, true) << ", "
+         << Cell(mine, [](const RunResult& r) { return r.direct.f1; }) << ", "
+         << Cell(mine, [](const RunResult& r) { return r.direct.thesis_f1; }) << " | "
+         << Cell(mine, [](const RunResult& r) { return r.corrected.accuracy; }, true) << ", "
+         << Cell(mine, [](const RunResult& r) { return r.corrected.f1; }) << ", "
+         << Cell(mine, [](const RunResult& r) { return r.corrected.thesis_f1; }) << " | "
+         << (a.teacher_camera != a.student_camera ? F(kThesisDirectF1) : "–") << " |\n";
     }
+  return md.str() + "\n";
+}
+
+std::string Details(const DataSet& d, const std::vector<RunResult>& runs) {
+  std::ostringstream md;
+  md << "## " << d.name << "\n\n" << d.describe << " (seed 1's counts). Features: `" << d.features << "`"
+     << (d.features == "sift-bow" ? " (dense SIFT, k-means vocabulary of 500 words per robot, linear SVMs)" : " (linear SVMs)")
+     << ".\n\n![accuracy per hop](chained-" << d.name << ".png)\n\n"
+     << "| cameras | robot | camera | depth | labels used | label accuracy | test accuracy | precision | recall | F1 | "
+        "F1 (thesis) | hold-out |\n|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
+  for (const auto& a : Arrangements()) {
+    const auto mine = RunsOf(runs, d.name, a.name);
+    if (mine.empty()) continue;
+    auto row = [&](const std::function<const Hop&(const RunResult&)>& hop, const std::string& name) {
+      const Hop& first = hop(*mine.front());
+      md << "| " << a.name << " | " << name << " | " << first.camera << " | " << first.depth << " | "
+         << (first.labels_used ? std::to_string(first.labels_used) : "–") << " | "
+         << Cell(mine, [&](const RunResult& r) { return hop(r).label_accuracy; }, true) << " | "
+         << Cell(mine, [&](const RunResult& r) { return hop(r).accuracy; }, true) << " | "
+         << Cell(mine, [&](const RunResult& r) { return hop(r).precision; }) << " | "
+         << Cell(mine, [&](const RunResult& r) { return hop(r).recall; }) << " | "
+         << Cell(mine, [&](const RunResult& r) { return hop(r).f1; }) << " | "
+         << Cell(mine, [&](const RunResult& r) { return hop(r).thesis_f1; }) << " | "
+         << Cell(mine, [&](const RunResult& r) { return hop(r).holdout_accuracy; }, true) << " |\n";
+    };
+    for (size_t h = 0; h <= size_t(kHops); h++) row([h](const RunResult& r) -> const Hop& { return r.chain[h]; }, mine.front()->chain[h].robot);
+    row([](const RunResult& r) -> const Hop& { return r.direct; }, "robot-n, as it is");
+    row([](const RunResult& r) -> const Hop& { return r.corrected; }, "robot-n, corrected");
   }
-  std::ofstream gp(stem + ".gp");
-  gp << "set terminal pngcairo size 720,420\nset output '" << stem << ".png'\n"
-     << "set title 'Chained learning over DDS: " << data_set << " (test accuracy per hop)'\n"
-     << "set xlabel 'hops from the robot taught by people'\nset ylabel 'accuracy'\nset yrange [0:1]\nset xtics 0,1,3\n"
-     << "set key bottom left\nset grid\n"
-     << "$thesis << EOD\n0 0.8827\n2 0.7905\nEOD\n"
-     << "plot ";
-  for (size_t i = 0; i < runs.size(); i++)
-    gp << "'" << stem << ".dat' using 1:" << i + 2 << " with linespoints lw 2 title '" << runs[i].arrangement << "', ";
-  gp << "$thesis using 1:2 with points pt 7 ps 1.5 title 'Potnis 2018 (colours, 88.27 -> 79.05 %)', "
-     << 1.0 / (data_set == "digits" ? 10 : 6) << " dt 2 title 'chance'\n";
-  gp.close();
-  if (std::system(("gnuplot '" + stem + ".gp' 2> /dev/null").c_str()) != 0)
-    std::fprintf(stderr, "repro-chained: gnuplot failed for %s (the .dat and .gp are kept)\n", stem.c_str());
+  return md.str();
+}
+
+std::string Confusions(const DataSet& d, const std::vector<RunResult>& runs) {
+  std::ostringstream md;
+  md << "\n### Confusion matrices (" << d.name << ", seed 1, test set; rows true, columns predicted)\n";
+  for (const auto& a : Arrangements()) {
+    const auto mine = RunsOf(runs, d.name, a.name);
+    if (mine.empty() || mine.front()->seed != 1) continue;
+    const RunResult& r = *mine.front();
+    md << "\n**" << a.name << ", robot-c (depth 2)**\n";
+    Confusion(md, r.chain[2]);
+    if (a.teacher_camera == a.student_camera) continue;
+    md << "\n**" << a.name << ", robot-n as it is**\n";
+    Confusion(md, r.direct);
+    md << "\n**" << a.name << ", robot-n corrected**\n";
+    Confusion(md, r.corrected);
+  }
+  return md.str() + "\n";
 }
 
 }  // namespace
 
+std::vector<const RunResult*> RunsOf(const std::vector<RunResult>& runs, const std::string& data_set,
+                                     const std::string& arrangement) {
+  std::vector<const RunResult*> out;
+  for (const auto& r : runs)
+    if (r.data_set == data_set && r.arrangement == arrangement && r.status.ok() && r.chain.size() == size_t(kHops + 1))
+      out.push_back(&r);
+  return out;
+}
+
 Status WriteReport(const Settings& s, const std::vector<DataSet>& sets, const std::vector<RunResult>& runs, double seconds) {
   std::error_code ec;
   std::filesystem::create_directories(s.out, ec);
-  const std::string path = s.out + "/chained.md";
-  std::ofstream md(path);
-  if (!md) return Status::Io("cannot write " + path);
-  md << "# Chained learning (Potnis 2018) over DDS\n\n"
-     << "Produced by `" << s.command_line << "` in " << F(seconds, 0) << " s"
-     << (s.quick ? " (**--quick: a smoke run, not the report**)" : "") << ". Every number below was measured in that run.\n\n"
-     << "Each run starts five `rmxd` processes on one DDS domain (loopback). `robot-a` is taught from labelled images "
-     << "(depth 0). `robot-b`, `robot-c` and `robot-d` see the same shared scenes through their own cameras; each trains "
-     << "on its own view with the `rmx/Label` labels of the robot before it (`teacher` in its config; `rmxctl teach` / "
-     << "`rmxctl train`) — hops 1, 2, 3. `robot-n` is not co-located: it adopts `robot-a`'s published model as it is "
-     << "(`merge: adopt`) and applies it to its own camera's images. Cameras: `good` = the image as it is; `degraded` = the "
-     << "thesis's low-quality camera, hue and saturation halved and half resolution (lib/features/camera.cc). Every "
-     << "robot is scored on the same test images, seen through its own camera. Precision, recall and F1 are macro "
-     << "averages over the classes; *label accuracy* is how many of the labels a hop trained on were right (its "
-     << "teacher's accuracy on the shared scenes); *hold-out* is the accuracy the hop measured itself on its own small "
-     << "labelled hold-out and wrote into its model's provenance.\n\n"
-     << "Thesis (colour classifiers, masked mean RGB): 88.27 % for the robot taught by people, 79.05 % after two hops; "
-     << "non-co-located transfer from the low-quality camera to the original images: accuracy 67.22 %, precision 0.329, "
-     << "recall 0.833, F1 0.471 (per-colour binary classifiers; here one multi-class decision per image, so the figures "
-     << "are not the same measure).\n\n";
+  std::ostringstream md;
+  md << Header(s, seconds) << Summary(sets, runs);
+  for (const auto& r : runs)
+    if (!r.status.ok()) md << "Failed: " << r.data_set << ", " << r.arrangement << ", seed " << r.seed << ": " << r.status.ToString() << "\n\n";
   for (const auto& d : sets) {
-    md << "## " << d.name << "\n\n" << d.describe << ". Features: `" << d.features << "`"
-       << (d.features == "sift-bow" ? " (dense SIFT, k-means vocabulary of 500 words per robot, linear SVMs)" : " (linear SVMs)")
-       << ".\n\n![accuracy per hop](chained-" << d.name << ".png)\n\n"
-       << "| cameras | robot | camera | depth | labels used | label accuracy | test accuracy | precision | recall | F1 | hold-out |\n"
-       << "|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|\n";
-    std::vector<RunResult> mine;
-    for (const auto& r : runs) {
-      if (r.data_set != d.name) continue;
-      mine.push_back(r);
-      if (!r.status.ok()) {
-        md << "| " << r.arrangement << " | failed: " << r.status.ToString() << " |||||||||\n";
-        continue;
-      }
-      auto row = [&](const Hop& h, const std::string& note) {
-        md << "| " << r.arrangement << " | " << h.robot << note << " | " << h.camera << " | " << h.depth << " | "
-           << (h.labels_used ? std::to_string(h.labels_used) : "–") << " | " << Pct(h.label_accuracy) << " | "
-           << Pct(h.accuracy) << " | " << F(h.precision) << " | " << F(h.recall) << " | " << F(h.f1) << " | "
-           << Pct(h.holdout_accuracy) << " |\n";
-      };
-      for (const auto& h : r.chain) row(h, "");
-      row(r.direct, " (non-co-located)");
-    }
-    Plot(s, d.name, mine);
-    md << "\n### Confusion matrices (" << d.name << ", test set; rows true, columns predicted)\n";
-    for (const auto& r : mine) {
-      if (!r.status.ok() || r.chain.size() < 3) continue;
-      md << "\n**" << r.arrangement << ", robot-a (depth 0)**\n";
-      Confusion(md, r.chain[0]);
-      md << "\n**" << r.arrangement << ", robot-c (depth 2)**\n";
-      Confusion(md, r.chain[2]);
-      md << "\n**" << r.arrangement << ", robot-n (non-co-located, " << r.direct.camera << " camera)**\n";
-      Confusion(md, r.direct);
-    }
-    md << "\n";
+    PlotHops(s, d.name, runs);
+    md << Details(d, runs) << Confusions(d, runs);
   }
-  return Status::Ok();
+  md << "## Reproduce\n\n```sh\ncmake --build build -j2 --target repro-chained rmxd rmx-images\n"
+     << "build/bin/repro-chained               # this report\nbuild/bin/repro-chained --quick       # a smoke test\n"
+     << "build/bin/repro-chained --seeds 3 --data-sets colours\n```\n";
+  const std::string path = s.out + "/chained.md";
+  std::ofstream out(path);
+  out << md.str();
+  if (!out) return Status::Io("cannot write " + path);
+  return ResultsOf(s, sets, runs, seconds).Write(s.out + "/chained.json");
 }
 
 }  // namespace rmx::repro

@@ -1,7 +1,7 @@
 // One chain over DDS: five rmxd processes (robot-a taught, b -> c -> d chained, n non-co-located).
 #include <chrono>
+#include <cmath>
 #include <cstdio>
-#include <thread>
 
 #include "common/team.h"
 #include "repro.h"
@@ -13,10 +13,14 @@ using std::chrono::milliseconds;
 
 const char* const kChain[] = {"robot-a", "robot-b", "robot-c", "robot-d"};
 
-Json Config(const DataSet& d, const std::string& id, const std::string& camera, const std::string& teacher, bool adopt) {
+Json Config(const DataSet& d, const std::string& id, const std::string& camera, const std::string& teacher, bool adopt,
+            int seed) {
   Json opts = {{"width", d.width}, {"height", d.height}, {"channels", d.channels}, {"features", d.features}, {"camera", camera}};
   if (adopt) opts["merge"] = "adopt";
-  Json learner = {{"name", "objects"}, {"kind", "image-classifier"}, {"domain", "camera"}, {"options", opts}};
+  // Each robot's camera noise is its own (the learner's seed), and so is its k-means vocabulary.
+  const int robot = id == "robot-n" ? 9 : int(id.back() - 'a');
+  Json learner = {{"name", "objects"}, {"kind", "image-classifier"}, {"domain", "camera"}, {"options", opts},
+                  {"seed", 100 * seed + robot}};
   if (!teacher.empty()) learner["teacher"] = teacher;
   if (adopt) learner["merge_from"] = {"robot-a/objects"};
   return {{"robot_id", id},
@@ -52,7 +56,8 @@ void Score(const Json& ev, Hop* h) {
     if (c["support"].get<long>() == 0) continue;
     p += c["precision"].get<double>(), r += c["recall"].get<double>(), f += c["f1"].get<double>(), n++;
   }
-  h->precision = n ? p / n : 0, h->recall = n ? r / n : 0, h->f1 = n ? f / n : 0;
+  h->precision = n ? p / double(n) : 0, h->recall = n ? r / double(n) : 0, h->f1 = n ? f / double(n) : 0;
+  h->thesis_f1 = h->precision + h->recall > 0 ? 2 * h->precision * h->recall / (h->precision + h->recall) : 0;
   const Json& m = ev["confusion"]["matrix"];
   h->confusion.resize(long(m.size()), long(m.size()));
   for (size_t i = 0; i < m.size(); i++)
@@ -70,23 +75,69 @@ Status Evaluate(tools::Team& team, const DataSet& d, Hop* h) {
   return Status::Ok();
 }
 
-Status Run(const Settings& s, const DataSet& d, const Arrangement& a, int domain, RunResult* out) {
-  RMX_ASSIGN_OR_RETURN(auto team, tools::Team::Create(domain, s.workdir + "/" + d.name + "-" + std::to_string(domain)));
+Status StartAll(tools::Team& team, const DataSet& d, const Arrangement& a, int seed) {
   for (int i = 0; i < 4; i++) {
     const std::string camera = i == 0 ? a.teacher_camera : a.student_camera;
-    RMX_RETURN_IF_ERROR(team->Start(Config(d, kChain[i], camera, i == 0 ? "" : kChain[i - 1], false)));
+    RMX_RETURN_IF_ERROR(team.Start(Config(d, kChain[i], camera, i == 0 ? "" : kChain[i - 1], false, seed)));
   }
-  RMX_RETURN_IF_ERROR(team->Start(Config(d, "robot-n", a.student_camera, "", true)));
-  RMX_RETURN_IF_ERROR(team->WaitUntil([&] {
-    auto p = team->Call("robot-d", "peers", Json::object(), milliseconds(3000));
-    auto q = team->Call("robot-n", "peers", Json::object(), milliseconds(3000));
+  RMX_RETURN_IF_ERROR(team.Start(Config(d, "robot-n", a.student_camera, "", true, seed)));
+  return team.WaitUntil([&] {
+    auto p = team.Call("robot-d", "peers", Json::object(), milliseconds(3000));
+    auto q = team.Call("robot-n", "peers", Json::object(), milliseconds(3000));
     if (!p.ok() || !q.ok()) return false;
     long alive = 0;
     for (const auto& x : (*p)["peers"]) alive += x["alive"].get<bool>();
     for (const auto& x : (*q)["peers"]) alive += x["alive"].get<bool>();
     return alive >= 8;
-  }, milliseconds(30000), "the five robots to see each other"));
+  }, milliseconds(30000), "the five robots to see each other");
+}
 
+// Hop h (1..3): the teacher labels its shared scenes, the student trains on its view of the ones
+// the two of them share (shared[h - 1]).
+Status RunHop(const Settings& s, tools::Team& team, const DataSet& d, const Arrangement& a, int h, long teacher_scenes,
+              RunResult* out) {
+  const std::string teacher = kChain[h - 1], student = kChain[h];
+  RMX_ASSIGN_OR_RETURN(Json lab, team.Eval(teacher, "objects", d.shared[size_t(h - 1)]));
+  bool got = false;
+  const long before = Counter(team, student, "labels_received");
+  for (int attempt = 1; attempt <= 5 && !got; attempt++) {
+    RMX_RETURN_IF_ERROR(team.Call(teacher, "teach", {{"learner", "objects"}}, milliseconds(120000)).status());
+    got = team.WaitUntil([&] { return Counter(team, student, "labels_received") >= before + teacher_scenes * attempt; },
+                         milliseconds(20000), "labels").ok();
+  }
+  if (!got) return Status::Timeout(student + " did not receive the labels of " + teacher);
+  const auto t0 = std::chrono::steady_clock::now();
+  RMX_RETURN_IF_ERROR(team.Call(student, "train", {{"learner", "objects"}}, milliseconds(600000)).status());
+  Hop hop;
+  hop.robot = student, hop.camera = a.student_camera;
+  hop.label_accuracy = lab["accuracy"].get<double>();
+  hop.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  out->chain.push_back(hop);
+  char line[256];
+  std::snprintf(line, sizeof line, "  %s %s seed %d: %s trained on %s's labels (label accuracy %.3f)", d.name.c_str(),
+                a.name.c_str(), out->seed, student.c_str(), teacher.c_str(), hop.label_accuracy);
+  Say(s, line);
+  return Status::Ok();
+}
+
+// robot-n: robot-a's model as it is, then corrected from its own unlabelled images.
+Status RunDirect(tools::Team& team, const DataSet& d, const Arrangement& a, RunResult* out) {
+  RMX_RETURN_IF_ERROR(team.WaitUntil([&] { return !team.Model("robot-n", "robot-n", "objects").is_null(); },
+                                     milliseconds(30000), "robot-n to adopt robot-a's model"));
+  out->direct.robot = out->corrected.robot = "robot-n";
+  out->direct.camera = out->corrected.camera = a.student_camera;
+  RMX_RETURN_IF_ERROR(Evaluate(team, d, &out->direct));
+  core::Dataset own = d.calibration;
+  for (auto& l : own.labels) l.clear();  // robot-n does not know what its images show
+  RMX_RETURN_IF_ERROR(Send(team, "robot-n", own, false));
+  RMX_RETURN_IF_ERROR(team.Call("robot-n", "train", {{"learner", "objects"}}, milliseconds(600000)).status());
+  return Evaluate(team, d, &out->corrected);
+}
+
+Status Run(const Settings& s, const DataSet& d, const Arrangement& a, int domain, RunResult* out) {
+  RMX_ASSIGN_OR_RETURN(auto team, tools::Team::Create(domain, s.workdir + "/" + d.name + "-" + std::to_string(domain) +
+                                                                  "-" + std::to_string(out->seed)));
+  RMX_RETURN_IF_ERROR(StartAll(*team, d, a, out->seed));
   // robot-a is taught by people; its model goes out on rmx/Model (robot-n adopts it).
   RMX_RETURN_IF_ERROR(Send(*team, "robot-a", d.train, false));
   auto t0 = std::chrono::steady_clock::now();
@@ -95,43 +146,20 @@ Status Run(const Settings& s, const DataSet& d, const Arrangement& a, int domain
   h0.robot = "robot-a", h0.camera = a.teacher_camera;
   h0.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   out->chain.push_back(h0);
-  // Every robot of the chain sees the shared scenes through its own camera; students also hold a
-  // small labelled hold-out of their own, which their provenance reports.
+  // Each hop has its own place: robot i sees shared[i - 1] (with its teacher) and shared[i] (with its
+  // student) through its own camera; students also hold a small labelled hold-out of their own.
+  std::vector<long> scenes(4, 0);
   for (int i = 0; i < 4; i++) {
-    RMX_RETURN_IF_ERROR(Send(*team, kChain[i], d.shared, true));
+    for (int k : {i - 1, i})
+      if (k >= 0 && k < kHops) {
+        RMX_RETURN_IF_ERROR(Send(*team, kChain[i], d.shared[size_t(k)], true));
+        scenes[size_t(i)] += d.shared[size_t(k)].size();
+      }
     if (i > 0) RMX_RETURN_IF_ERROR(Send(*team, kChain[i], d.holdout, false));
   }
-  const long scenes = d.shared.size();
-  for (int i = 1; i < 4; i++) {
-    const std::string teacher = kChain[i - 1], student = kChain[i];
-    // How right the teacher's labels are: its accuracy on the shared scenes, through its camera.
-    RMX_ASSIGN_OR_RETURN(Json lab, team->Eval(teacher, "objects", d.shared));
-    bool got = false;
-    for (int attempt = 1; attempt <= 5 && !got; attempt++) {
-      RMX_RETURN_IF_ERROR(team->Call(teacher, "teach", {{"learner", "objects"}}, milliseconds(120000)).status());
-      got = team->WaitUntil([&] { return Counter(*team, student, "labels_received") >= scenes * attempt; },
-                            milliseconds(20000), "labels").ok();
-    }
-    if (!got) return Status::Timeout(student + " did not receive the labels of " + teacher);
-    t0 = std::chrono::steady_clock::now();
-    RMX_RETURN_IF_ERROR(team->Call(student, "train", {{"learner", "objects"}}, milliseconds(600000)).status());
-    Hop h;
-    h.robot = student, h.camera = a.student_camera;
-    h.label_accuracy = lab["accuracy"].get<double>();
-    h.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    out->chain.push_back(h);
-    char line[256];
-    std::snprintf(line, sizeof line, "  %s %s: %s trained on %s's labels (label accuracy %.3f)", d.name.c_str(),
-                  a.name.c_str(), student.c_str(), teacher.c_str(), h.label_accuracy);
-    Say(s, line);
-  }
+  for (int h = 1; h <= kHops; h++) RMX_RETURN_IF_ERROR(RunHop(s, *team, d, a, h, scenes[size_t(h - 1)], out));
   for (auto& h : out->chain) RMX_RETURN_IF_ERROR(Evaluate(*team, d, &h));
-  // robot-n: robot-a's model, adopted as it is.
-  RMX_RETURN_IF_ERROR(team->WaitUntil([&] { return !team->Model("robot-n", "robot-n", "objects").is_null(); },
-                                      milliseconds(30000), "robot-n to adopt robot-a's model"));
-  out->direct.robot = "robot-n", out->direct.camera = a.student_camera;
-  RMX_RETURN_IF_ERROR(Evaluate(*team, d, &out->direct));
-  return Status::Ok();
+  return RunDirect(*team, d, a, out);
 }
 
 }  // namespace
@@ -141,10 +169,11 @@ void Say(const Settings& s, const std::string& line) {
   else std::fprintf(stderr, "%s\n", line.c_str());
 }
 
-RunResult RunChain(const Settings& s, const DataSet& d, const Arrangement& a, int domain) {
+RunResult RunChain(const Settings& s, const DataSet& d, const Arrangement& a, int domain, int seed) {
   RunResult r;
   r.data_set = d.name;
   r.arrangement = a.name;
+  r.seed = seed;
   r.status = Run(s, d, a, domain, &r);
   return r;
 }

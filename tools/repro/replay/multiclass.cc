@@ -2,6 +2,7 @@
 // merged over DDS with the learner's default options; the joint model (one learner trained on both
 // robots' data) as the reference; and the ablations of the options, in process.
 #include <cstdio>
+#include <map>
 
 #include "repro.h"
 
@@ -41,32 +42,44 @@ double OwnRecall(const std::map<std::string, double>& recall, const SplitSet& sp
   return n > 0 ? hit / n : NAN;
 }
 
-// The variants: each is the defaults with one change (docs/results/replay.md says why each).
+// The variants, each the defaults with a change (docs/results/replay.md says what each tests). With
+// the defaults every class's real samples fit in its reservoir, so nothing is decoded: the
+// generator's options are measured without a reservoir (the generator alone).
 std::vector<Ablation> Variants() {
-  auto v = [](std::string name, std::string description, Json change, bool retrain = false) {
+  auto v = [](std::string name, std::string description, Json train, Json merge = Json::object()) {
     Ablation a;
     a.name = std::move(name);
     a.description = std::move(description);
-    a.options = std::move(change);
-    a.retrain = retrain;
+    a.train = std::move(train);
+    a.options = a.train;
+    for (const auto& [k, x] : merge.items()) a.options[k] = x;
     return a;
+  };
+  const Json none = {{"reservoir", 0}};
+  auto alone = [&](Json merge) {
+    for (const auto& [k, x] : none.items()) merge[k] = x;
+    return merge;
   };
   return {
       v("defaults", "the learner's defaults", Json::object()),
-      v("no reservoir", "replay own classes from their generators only (reservoir 0)", {{"reservoir", 0}}, true),
-      v("reservoir kept", "the reservoir stays on the robot: peers get decoded samples only (share_reservoir off)",
+      v("reservoir kept", "the reservoir stays on the robot: peers get decoded samples only", Json::object(),
         {{"share_reservoir", false}}),
-      v("reservoir 50", "keep 50 real samples per class", {{"reservoir", 50}}, true),
-      v("no distillation", "replayed samples train with hard targets (Alg. 1)", {{"distill", false}}),
-      v("no residual noise", "decoded samples without the reconstruction residual", {{"residual_noise", false}}),
-      v("uniform code", "codes ~ U[-1,1]^Z (Alg. 1) instead of N(0, I/3)", {{"gaussian_code", false}}),
-      v("N = 200", "200 samples per class (the paper's N) instead of as many as the class's real ones",
-        {{"scale_samples", false}}),
-      v("acceptance 0.9", "decoded samples kept only where their discriminator exceeds 0.9 (the paper's)",
-        {{"acceptance", 0.9}}),
-      v("no normalisation", "nets on the raw features", {{"normalise", false}}, true),
-      v("adopt classes", "a class new to the merge starts from the peer's networks", {{"adopt_classes", true}}),
-      v("the paper's options", "every option as the paper (§V)", PaperOptions(10), true),
+      v("reservoir 50", "50 real samples per class, decoded ones for the rest", {{"reservoir", 50}}),
+      v("generator alone", "no reservoir: every replayed and extracted sample decoded", none),
+      v("generator alone, no distillation", "decoded samples train with hard targets (Alg. 1)", none, alone({{"distill", false}})),
+      v("generator alone, no residual noise", "decoded samples without the reconstruction residual", none,
+        alone({{"residual_noise", false}})),
+      v("generator alone, uniform code", "codes ~ U[-1,1]^Z (Alg. 1) instead of N(0, I/3)", none, alone({{"gaussian_code", false}})),
+      v("generator alone, code mixture", "codes from an 8-Gaussian mixture fitted to each class's codes",
+        {{"reservoir", 0}, {"code_mixture", 8}}),
+      v("generator alone, N = 200", "200 samples per class (the paper's N), not as many as its real ones", none,
+        alone({{"scale_samples", false}})),
+      v("generator alone, acceptance 0.9", "decoded samples kept only where their discriminator exceeds 0.9 (the paper's)",
+        none, alone({{"acceptance", 0.9}})),
+      v("generator alone, no normalisation", "nets on the raw features", {{"reservoir", 0}, {"normalise", false}}),
+      v("generator alone, adopt classes", "a class new to the merge starts from the peer's networks", none,
+        alone({{"adopt_classes", true}})),
+      v("the paper's options", "every option as the paper (§V)", PaperOptions(10)),
   };
 }
 
@@ -78,20 +91,17 @@ Status RunAblations(const Settings& settings, MulticlassOutcome* o) {
     PairSpec base = Spec(*o, split, seed, Json::object());
     if (settings.progress) settings.progress->Next(o->set.name + " ablations seed " + std::to_string(seed));
     RMX_ASSIGN_OR_RETURN(std::vector<std::string> joint, JointPredictions(base));
-    RMX_ASSIGN_OR_RETURN(TrainedPair trained, TrainPair(base));
+    std::map<std::string, TrainedPair> trained;  // by the options both robots trained with
     for (auto& a : o->ablations) {
       PairSpec spec = base;
-      spec.options = a.options;
-      std::vector<std::string> before = trained.before, after;
-      if (a.retrain) {
-        RMX_ASSIGN_OR_RETURN(TrainedPair own, TrainPair(spec));
-        before = own.before;
-        RMX_ASSIGN_OR_RETURN(after, MergeTrained(spec, own, a.options));
-      } else {
-        RMX_ASSIGN_OR_RETURN(after, MergeTrained(spec, trained, a.options));
+      spec.options = a.train;
+      if (!trained.count(a.train.dump())) {
+        RMX_ASSIGN_OR_RETURN(trained[a.train.dump()], TrainPair(spec));
       }
+      const TrainedPair& t = trained.at(a.train.dump());
+      RMX_ASSIGN_OR_RETURN(std::vector<std::string> after, MergeTrained(spec, t, a.options));
       a.after.push_back(Accuracy(split.test.labels, after));
-      a.own_before.push_back(Recall(split.test.labels, before, split.target_classes));
+      a.own_before.push_back(Recall(split.test.labels, t.before, split.target_classes));
       a.own_after.push_back(Recall(split.test.labels, after, split.target_classes));
       a.joint.push_back(Accuracy(split.test.labels, joint));
       char line[256];

@@ -154,8 +154,8 @@ void ProjectOnPca(int components, SplitSet* s);
 // One variant of the learner's options measured against its defaults (in process).
 struct Ablation {
   std::string name, description;
-  Json options;                        // the variant's options (defaults + the change)
-  bool retrain = false;                // the change acts at training: both robots train with it
+  Json train;                          // the options both robots train with (defaults + changes)
+  Json options;                        // the options the target merges with (train's + merge-time changes)
   std::vector<double> after, own_after, own_before, joint;  // per seed
 };
 

@@ -50,7 +50,7 @@ void AddReal(const std::vector<MulticlassOutcome>& real, tools::ResultsJson* j) 
       std::vector<double> ratio, loss;
       for (size_t i = 0; i < a.after.size(); i++) ratio.push_back(a.after[i] / a.joint[i]);
       for (size_t i = 0; i < a.after.size(); i++) loss.push_back(a.own_before[i] - a.own_after[i]);
-      const Json ab = {{"options", a.options}, {"per_class", o.ablation_per_class}};
+      const Json ab = {{"train", a.train}, {"merge", a.options}, {"per_class", o.ablation_per_class}};
       j->Add(t + " ablations", a.name + ": after merging", a.after, NAN, ab);
       j->Add(t + " ablations", a.name + ": after / joint", ratio, NAN, ab);
       j->Add(t + " ablations", a.name + ": own-class loss", loss, NAN, ab);
