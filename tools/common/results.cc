@@ -1,6 +1,7 @@
 #include "common/results.h"
 
 #include <algorithm>
+#include <cstdio>
 #include <fstream>
 #include <limits>
 
@@ -65,6 +66,13 @@ SeedSummary Summarise(const std::vector<double>& values) {
   for (double x : v) ss += (x - s.mean) * (x - s.mean);
   s.sd = v.size() > 1 ? std::sqrt(ss / double(v.size() - 1)) : 0.0;
   return s;
+}
+
+std::string Fixed(double v, int digits) {
+  if (std::isnan(v)) return "—";
+  char b[64];
+  std::snprintf(b, sizeof b, "%.*f", digits, v);
+  return b;
 }
 
 double PairedT(const std::vector<double>& a, const std::vector<double>& b) {

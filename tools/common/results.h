@@ -5,6 +5,7 @@
 #include <cmath>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "core/status.h"
@@ -23,6 +24,9 @@ double PairedT(const std::vector<double>& a, const std::vector<double>& b);
 // Welch's t statistic of mean(a) - mean(b) and its degrees of freedom (Welch–Satterthwaite).
 std::pair<double, double> WelchT(const std::vector<double>& a, const std::vector<double>& b);
 
+// v with `digits` decimals; "—" for NaN.
+std::string Fixed(double v, int digits);
+
 // P(|T| >= |t|) for Student's t with `df` > 0 degrees of freedom, from the regularised incomplete
 // beta function I_{df/(df+t²)}(df/2, 1/2) (continued fraction, Numerical Recipes §6.4).
 double TwoSidedP(double t, double df);
@@ -35,6 +39,13 @@ double CriticalT(double alpha, double df);
 class ResultsJson {
  public:
   explicit ResultsJson(std::string name) : name_(std::move(name)) {}
+  // A reproduction's file: its name, and the facts "paper", "command" and "seconds".
+  ResultsJson(std::string name, const std::string& paper, const std::string& command, double seconds)
+      : name_(std::move(name)) {
+    Set("paper", paper);
+    Set("command", command);
+    Set("seconds", seconds);
+  }
   void Set(const std::string& key, nlohmann::json value) { facts_[key] = std::move(value); }
   // One figure of table `table`: the per-seed values of `condition` and the paper's value (NaN: none).
   void Add(const std::string& table, const std::string& condition, const std::vector<double>& values,

@@ -11,12 +11,7 @@
 namespace rmx::repro {
 namespace {
 
-std::string F(double v, int d = 3) {
-  if (std::isnan(v)) return "–";
-  char b[32];
-  std::snprintf(b, sizeof b, "%.*f", d, v);
-  return b;
-}
+std::string F(double v, int d = 3) { return tools::Fixed(v, d); }
 
 // Mean ± sd over the runs of `get` (a fraction shown as a percentage when pct).
 std::string Cell(const std::vector<const RunResult*>& runs, const std::function<double(const RunResult&)>& get,

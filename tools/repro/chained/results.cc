@@ -29,10 +29,7 @@ double CorrectedThesisF1(const RunResult& r, size_t) { return r.corrected.thesis
 
 tools::ResultsJson ResultsOf(const Settings& s, const std::vector<DataSet>& sets, const std::vector<RunResult>& runs,
                              double seconds) {
-  tools::ResultsJson j("chained");
-  j.Set("paper", "Potnis 2018, Sharing Learned Models Between Heterogeneous Robots");
-  j.Set("command", s.command_line);
-  j.Set("seconds", seconds);
+  tools::ResultsJson j("chained", "Potnis 2018, Sharing Learned Models Between Heterogeneous Robots", s.command_line, seconds);
   for (const auto& d : sets)
     for (const auto& a : Arrangements()) {
       const auto mine = RunsOf(runs, d.name, a.name);

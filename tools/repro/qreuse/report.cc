@@ -12,12 +12,7 @@
 namespace rmx::repro {
 namespace {
 
-std::string F(double v, int d = 1) {
-  if (std::isnan(v)) return "—";
-  char b[64];
-  std::snprintf(b, sizeof b, "%.*f", d, v);
-  return b;
-}
+std::string F(double v, int d = 1) { return tools::Fixed(v, d); }
 
 std::string P(double p) {
   if (std::isnan(p)) return "—";

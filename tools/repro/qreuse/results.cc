@@ -11,11 +11,7 @@
 namespace rmx::repro {
 namespace {
 
-std::string F(double v, int d = 1) {
-  char b[64];
-  std::snprintf(b, sizeof b, "%.*f", d, v);
-  return b;
-}
+std::string F(double v, int d = 1) { return tools::Fixed(v, d); }
 
 double Mean(const std::vector<double>& v) { return tools::Summarise(v).mean; }
 
@@ -69,10 +65,8 @@ std::string Findings(const Settings& s, const std::vector<Condition>& conds) {
 }
 
 tools::ResultsJson ResultsOf(const Settings& s, const std::vector<Condition>& conds, double seconds) {
-  tools::ResultsJson j("qreuse");
-  j.Set("paper", "Barrett, Taylor & Stone 2010, Transfer Learning for Reinforcement Learning on a Physical Robot");
-  j.Set("command", s.command_line);
-  j.Set("seconds", seconds);
+  tools::ResultsJson j("qreuse", "Barrett, Taylor & Stone 2010, Transfer Learning for Reinforcement Learning on a Physical Robot",
+                       s.command_line, seconds);
   j.Set("alpha", s.alpha);
   for (const auto& c : conds) {
     const bool sim = c.target.task == "arm4-sim";

@@ -20,12 +20,7 @@ double Accuracy(const std::vector<std::string>& truth, const std::vector<std::st
   return truth.empty() ? 0.0 : double(right) / double(truth.size());
 }
 
-std::string Fixed(double v, int digits) {
-  if (std::isnan(v)) return "–";
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.*f", digits, v);
-  return buf;
-}
+std::string Fixed(double v, int digits) { return tools::Fixed(v, digits); }
 
 std::string Today() {
   std::time_t t = std::time(nullptr);

@@ -17,13 +17,6 @@ const std::map<std::string, std::pair<double, double>>& TableI() {
 
 namespace {
 
-template <typename F>
-std::vector<double> Collect(const std::vector<PairResult>& runs, F f) {
-  std::vector<double> v;
-  for (const auto& r : runs) v.push_back(f(r));
-  return v;
-}
-
 std::pair<double, double> Paper(const std::string& name) {
   return TableI().count(name) ? TableI().at(name) : std::pair<double, double>(NAN, NAN);
 }

@@ -199,6 +199,13 @@ tools::ResultsJson ResultsOf(const Settings& settings, const std::vector<Scenari
                              const std::vector<MulticlassOutcome>& real, double seconds);
 
 // Helpers shared by the files.
+// f of every run.
+template <typename F>
+std::vector<double> Collect(const std::vector<PairResult>& runs, F f) {
+  std::vector<double> v;
+  for (const auto& r : runs) v.push_back(f(r));
+  return v;
+}
 using Summary = tools::SeedSummary;
 inline Summary Summarise(const std::vector<double>& v) { return tools::Summarise(v); }
 std::string MeanSd(const std::vector<double>& v, int digits = 2);

@@ -4,13 +4,6 @@
 namespace rmx::repro {
 namespace {
 
-template <typename F>
-std::vector<double> Collect(const std::vector<PairResult>& runs, F f) {
-  std::vector<double> v;
-  for (const auto& r : runs) v.push_back(f(r));
-  return v;
-}
-
 void AddTerrain(const Settings& settings, const std::vector<ScenarioOutcome>& terrain, tools::ResultsJson* j) {
   for (const auto& o : terrain) {
     const auto paper = TableI().count(o.name) ? TableI().at(o.name) : std::pair<double, double>(NAN, NAN);
@@ -62,11 +55,9 @@ void AddReal(const std::vector<MulticlassOutcome>& real, tools::ResultsJson* j) 
 
 tools::ResultsJson ResultsOf(const Settings& settings, const std::vector<ScenarioOutcome>& terrain,
                              const std::vector<MulticlassOutcome>& real, double seconds) {
-  tools::ResultsJson j("replay");
-  j.Set("paper", "Szadkowski, Pragr and Faigl 2020, Transfer of Inter-Robotic Inductive Classifier");
-  j.Set("command", settings.command_line);
+  tools::ResultsJson j("replay", "Szadkowski, Pragr and Faigl 2020, Transfer of Inter-Robotic Inductive Classifier",
+                       settings.command_line, seconds);
   j.Set("generated", Today());
-  j.Set("seconds", seconds);
   j.Set("dds", settings.dds);
   AddTerrain(settings, terrain, &j);
   AddReal(real, &j);

@@ -13,12 +13,7 @@
 namespace rmx::repro {
 namespace {
 
-std::string F(double v, int d = 2) {
-  if (std::isnan(v)) return "–";
-  char b[64];
-  std::snprintf(b, sizeof b, "%.*f", d, v);
-  return b;
-}
+std::string F(double v, int d = 2) { return tools::Fixed(v, d); }
 
 template <typename Get>
 std::vector<double> Each(const Condition& c, Get get) {
@@ -119,13 +114,9 @@ std::string Usage(const Condition& c) {
      << "| area | rule | segments | teacher answered | merged closer than student | merged further |\n|---|---|---|---|---|---|\n";
   for (int a = 0; a < 2; a++)
     for (int k = 0; k < 2; k++) {
-      long rows = 0, t = 0, b = 0, w = 0;
-      for (const auto& r : c.runs) {
-        const AreaRun& x = a == 0 ? r.room : r.chiffon;
-        rows += x.rows, t += x.teacher[k], b += x.better[k], w += x.worse[k];
-      }
-      md << "| " << (a == 0 ? "Room" : "Chiffon") << " | " << kRules[k] << " | " << rows << " | " << t << " | " << b
-         << " | " << w << " |\n";
+      const UsageCount n = Sum(c, a, k);
+      md << "| " << (a == 0 ? "Room" : "Chiffon") << " | " << kRules[k] << " | " << n.rows << " | " << n.teacher << " | "
+         << n.better << " | " << n.worse << " |\n";
     }
   md << "\n![usage](traversability-usage.png)\n\n![MSE per seed](traversability-mse.png)\n\n";
   return md.str();

@@ -60,6 +60,12 @@ struct Condition {
   std::vector<SeedRun> runs;
 };
 
+// Fig. 4's counts of an area (0 Room, 1 Chiffon) and rule, summed over a condition's seeds.
+struct UsageCount {
+  long rows = 0, teacher = 0, better = 0, worse = 0;
+};
+UsageCount Sum(const Condition& c, int area, int rule);
+
 Status WriteReport(const Settings& s, const std::vector<Condition>& conditions, double seconds);
 tools::ResultsJson ResultsOf(const Settings& s, const std::vector<Condition>& conditions, double seconds);
 Status Plot(const Settings& s, const Condition& headline);

@@ -17,11 +17,18 @@ std::vector<double> Each(const Condition& c, Get get) {
 
 }  // namespace
 
+UsageCount Sum(const Condition& c, int area, int rule) {
+  UsageCount u;
+  for (const auto& r : c.runs) {
+    const AreaRun& x = area == 0 ? r.room : r.chiffon;
+    u.rows += x.rows, u.teacher += x.teacher[rule], u.better += x.better[rule], u.worse += x.worse[rule];
+  }
+  return u;
+}
+
 tools::ResultsJson ResultsOf(const Settings& s, const std::vector<Condition>& conditions, double seconds) {
-  tools::ResultsJson j("traversability");
-  j.Set("paper", "Traversability Transfer Learning Between Robots with Different Cost Assessment Policies");
-  j.Set("command", s.command_line);
-  j.Set("seconds", seconds);
+  tools::ResultsJson j("traversability", "Traversability Transfer Learning Between Robots with Different Cost Assessment Policies",
+                       s.command_line, seconds);
   j.Set("divergence", s.divergence);
   for (const auto& c : conditions) {
     const std::string t = c.divergence == s.divergence ? "Table 1" : "divergence sweep";
@@ -51,12 +58,9 @@ Status Plot(const Settings& s, const Condition& c) {
     std::ofstream u(usage);
     for (int a = 0; a < 2; a++)
       for (int k = 0; k < 2; k++) {
-        long rows = 0, t = 0, b = 0, w = 0;
-        for (const auto& r : c.runs) {
-          const AreaRun& x = a == 0 ? r.room : r.chiffon;
-          rows += x.rows, t += x.teacher[k], b += x.better[k], w += x.worse[k];
-        }
-        u << '"' << (a == 0 ? "Room" : "Chiffon") << " " << kRules[k] << "\" " << rows - t << " " << t << " " << b << " " << w << "\n";
+        const UsageCount n = Sum(c, a, k);
+        u << '"' << (a == 0 ? "Room" : "Chiffon") << " " << kRules[k] << "\" " << n.rows - n.teacher << " " << n.teacher
+          << " " << n.better << " " << n.worse << "\n";
       }
   }
   const std::string gp = s.workdir + "/traversability.gp";
