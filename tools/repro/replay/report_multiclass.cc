@@ -78,6 +78,43 @@ std::string PerClass(const MulticlassOutcome& o) {
   return md.str() + "\n";
 }
 
+// What the ablations say, computed: the variants against the defaults, by own-class loss.
+std::string Reading(const MulticlassOutcome& o) {
+  auto loss = [](const Ablation& a) {
+    std::vector<double> l;
+    for (size_t i = 0; i < a.after.size(); i++) l.push_back(a.own_before[i] - a.own_after[i]);
+    return Summarise(l).mean;
+  };
+  auto ratio = [](const Ablation& a) {
+    std::vector<double> r;
+    for (size_t i = 0; i < a.after.size(); i++) r.push_back(a.after[i] / a.joint[i]);
+    return Summarise(r).mean;
+  };
+  const Ablation* generator = nullptr;
+  for (const auto& a : o.ablations)
+    if (a.name == "generator alone") generator = &a;
+  std::ostringstream md;
+  md << "Reading: with the defaults the merge reaches " << Fixed(ratio(o.ablations.front()), 3) << " of the joint model "
+        "and the target loses " << Fixed(loss(o.ablations.front()), 3) << " of its own classes' recall.";
+  if (generator) {
+    md << " With the generator alone (no real sample kept) " << Fixed(ratio(*generator), 3) << " and "
+       << Fixed(loss(*generator), 3) << "; of its options, ";
+    const Ablation* best = nullptr;
+    const Ablation* worst = nullptr;
+    for (const auto& a : o.ablations)
+      if (a.name.rfind("generator alone,", 0) == 0) {
+        if (!best || loss(a) < loss(*best)) best = &a;
+        if (!worst || loss(a) > loss(*worst)) worst = &a;
+      }
+    if (best && worst)
+      md << "turning one off or on changes the loss from " << Fixed(loss(*best), 3) << " (" << best->name.substr(17)
+         << ") to " << Fixed(loss(*worst), 3) << " (" << worst->name.substr(17) << ").";
+  }
+  md << " The paper's options: " << Fixed(ratio(o.ablations.back()), 3) << " of the joint, loss "
+     << Fixed(loss(o.ablations.back()), 3) << ".\n\n";
+  return md.str();
+}
+
 std::string Ablations(const MulticlassOutcome& o) {
   if (o.ablations.empty()) return "";
   std::ostringstream md;
@@ -93,7 +130,7 @@ std::string Ablations(const MulticlassOutcome& o) {
     md << "| " << a.name << " | " << a.description << " | " << MeanSd(a.after) << " | " << MeanSd(ratio, 3) << " | "
        << MeanSd(a.own_before, 3) << " → " << MeanSd(a.own_after, 3) << " | " << MeanSd(loss, 3) << " |\n";
   }
-  md << "\nJoint model in these runs: " << MeanSd(o.ablations.front().joint) << ".\n\n";
+  md << "\nJoint model in these runs: " << MeanSd(o.ablations.front().joint) << ".\n\n" << Reading(o);
   return md.str();
 }
 
