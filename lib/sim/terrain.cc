@@ -89,19 +89,18 @@ std::string Decimal(double v) {
   return std::string(buf, r.ptr);
 }
 
-// Walks one area's path: one continuous strip of elevation map, 8 cells across, from which the
-// segments are cut every `stride_cells` columns.
-std::vector<TerrainSegment> MakeArea(CaveArea area, uint64_t seed, const CaveOptions& o) {
-  const AreaProfile prof = ProfileOf(area);
-  std::mt19937_64 rng(SplitMix(seed ^ SplitMix(uint64_t(area) + 1)));
-  const double rho = kAlongPathCorrelation, innovation = std::sqrt(1 - rho * rho);
-  const double cell = o.cell_m;
-  const int n = o.segments_per_area, stride = o.stride_cells;
-  const int columns = stride * (n - 1) + kTerrainSegmentSide;
+// One area's path: one continuous strip of elevation map, 8 cells across (across, along), and the
+// sand ripples' amplitude per column.
+struct Strip {
+  Eigen::MatrixXd height;
+  std::vector<double> ripple;
+};
 
-  // The strip: slopes and ripple amplitude are AR(1) processes along it.
-  Eigen::MatrixXd strip(kTerrainSegmentSide, columns);  // (across, along)
-  std::vector<double> ripple(size_t(columns), 0.0);
+// Slopes and ripple amplitude are AR(1) processes along the strip; rocks and bumps are Gaussian
+// mounds scattered over it.
+Strip MakeStrip(const AreaProfile& prof, int columns, double cell, std::mt19937_64& rng) {
+  const double rho = kAlongPathCorrelation, innovation = std::sqrt(1 - rho * rho);
+  Strip st{Eigen::MatrixXd(kTerrainSegmentSide, columns), std::vector<double>(size_t(columns), 0.0)};
   double pitch = prof.slope_sd_deg * Normal(rng), roll = prof.slope_sd_deg * Normal(rng);
   double ripple_state = Normal(rng), base = 0, ripple_phase = Uniform(rng, 0, 2 * kPi);
   const double wavelength = Uniform(rng, 3.0, 5.0);  // cells
@@ -111,14 +110,13 @@ std::vector<TerrainSegment> MakeArea(CaveArea area, uint64_t seed, const CaveOpt
     ripple_state = rho * ripple_state + innovation * Normal(rng);
     base += std::tan(pitch / kDeg) * cell;
     ripple_phase += 2 * kPi / wavelength;
-    if (prof.ripple_mean_m > 0) ripple[size_t(c)] = std::max(0.0, prof.ripple_mean_m + prof.ripple_sd_m * ripple_state);
+    if (prof.ripple_mean_m > 0) st.ripple[size_t(c)] = std::max(0.0, prof.ripple_mean_m + prof.ripple_sd_m * ripple_state);
     for (int r = 0; r < kTerrainSegmentSide; r++) {
       // Crests run across the path, slightly skewed.
-      const double sand = ripple[size_t(c)] * std::sin(ripple_phase + 2 * kPi * 0.15 * r / wavelength);
-      strip(r, c) = base + std::tan(roll / kDeg) * (r - 3.5) * cell + sand;
+      const double sand = st.ripple[size_t(c)] * std::sin(ripple_phase + 2 * kPi * 0.15 * r / wavelength);
+      st.height(r, c) = base + std::tan(roll / kDeg) * (r - 3.5) * cell + sand;
     }
   }
-  // Rocks and bumps: Gaussian mounds scattered over the strip.
   const int mounds = Poisson(rng, prof.bumps_per_segment * double(columns) / kTerrainSegmentSide);
   for (int b = 0; b < mounds; b++) {
     const double r0 = Uniform(rng, -0.5, kTerrainSegmentSide - 0.5), c0 = Uniform(rng, -0.5, columns - 0.5);
@@ -127,17 +125,50 @@ std::vector<TerrainSegment> MakeArea(CaveArea area, uint64_t seed, const CaveOpt
     const int from = std::max(0, int(c0 - 4 * sd)), to = std::min(columns, int(c0 + 4 * sd) + 1);
     for (int c = from; c < to; c++)
       for (int r = 0; r < kTerrainSegmentSide; r++)
-        strip(r, c) += height * std::exp(-((r - r0) * (r - r0) + (c - c0) * (c - c0)) / (2 * sd * sd));
+        st.height(r, c) += height * std::exp(-((r - r0) * (r - r0) + (c - c0) * (c - c0)) / (2 * sd * sd));
   }
+  return st;
+}
 
+// The two robots' measurements of one segment: the body's attitude and the student's tilt cost,
+// and the teacher's slowdown c_s (eq. 4, before the median), given the segment's plane fit
+// (slopes along and across the path), roughness and ripple.
+void Measure(const AreaProfile& prof, const Eigen::Vector3d& fit, double ripple_m, double length, const CaveOptions& o,
+             std::mt19937_64& rng, TerrainSegment* s) {
+  const double rough_cm = 100 * s->roughness_m, ripple_cm = 100 * ripple_m;
+  // The body wobbles away from the plane of the cells: legs on rocks, legs sinking in sand.
+  const double wobble = kRoughTiltDegPerCm * rough_cm * Uniform(rng, 0.75, 1.25);
+  const double sink = prof.sand ? (kSinkPitchDeg + kSinkPitchDegPerCm * ripple_cm) * Uniform(rng, 0.8, 1.2) : 0.0;
+  const double heading = Uniform(rng, 0, 2 * kPi);
+  s->pitch_deg = std::atan(fit[0]) * kDeg + wobble * std::cos(heading) + sink;
+  s->roll_deg = std::atan(fit[1]) * kDeg + wobble * std::sin(heading);
+  // Angular distance from level: the angle between the body's normal and the vertical.
+  const double tilt =
+      std::acos(std::clamp(std::cos(s->pitch_deg / kDeg) * std::cos(s->roll_deg / kDeg), -1.0, 1.0)) * kDeg;
+  s->tilt_cost = std::max(0.0, tilt + kTiltNoiseDeg * Normal(rng));
+  const double slope = std::atan(fit[0]) * kDeg, cross = std::atan(fit[1]) * kDeg;  // of the plane
+  const double walker = kUphillFactor * std::max(0.0, slope) + kDownhillFactor * std::max(0.0, -slope) +
+                        kCrossSlopeFactor * std::fabs(cross) + kStepDegPerCm * std::pow(rough_cm, kStepExponent);
+  const double slows = (1 - o.policy_divergence) * tilt + o.policy_divergence * walker;
+  const double slowdown = 1 + kSlowdownPerDeg * slows + (prof.sand ? kSandSlowdown + kSandSlowdownPerCm * ripple_cm : 0.0);
+  const double velocity = kCommandedVelocity / slowdown;
+  const double dt = length / velocity * (1 + kTimingNoise * Normal(rng));
+  s->slowdown = kCommandedVelocity * dt / length;  // c_s of eq. (4)
+}
+
+// Walks one area's path, cutting its strip into segments every `stride_cells` columns.
+std::vector<TerrainSegment> MakeArea(CaveArea area, uint64_t seed, const CaveOptions& o) {
+  const AreaProfile prof = ProfileOf(area);
+  std::mt19937_64 rng(SplitMix(seed ^ SplitMix(uint64_t(area) + 1)));
+  const double cell = o.cell_m;
+  const int n = o.segments_per_area, stride = o.stride_cells;
+  const Strip strip = MakeStrip(prof, stride * (n - 1) + kTerrainSegmentSide, cell, rng);
   // Least-squares plane z = a·x + b·y + c over the cell centres (x along the path, y across).
   Eigen::MatrixXd design(kTerrainSegmentCells, 3);
   for (int r = 0; r < kTerrainSegmentSide; r++)
     for (int c = 0; c < kTerrainSegmentSide; c++)
       design.row(r * kTerrainSegmentSide + c) << (c - 3.5) * cell, (r - 3.5) * cell, 1.0;
   const Eigen::ColPivHouseholderQR<Eigen::MatrixXd> plane_fit(design);
-  const double length = kTerrainSegmentSide * cell;
-
   std::vector<TerrainSegment> out;
   for (int i = 0; i < n; i++) {
     TerrainSegment s;
@@ -147,32 +178,12 @@ std::vector<TerrainSegment> MakeArea(CaveArea area, uint64_t seed, const CaveOpt
     s.elevation.resize(kTerrainSegmentCells);
     double ripple_m = 0;
     for (int c = 0; c < kTerrainSegmentSide; c++) {
-      ripple_m += ripple[size_t(i * stride + c)] / kTerrainSegmentSide;
-      for (int r = 0; r < kTerrainSegmentSide; r++) s.elevation[r * kTerrainSegmentSide + c] = strip(r, i * stride + c);
+      ripple_m += strip.ripple[size_t(i * stride + c)] / kTerrainSegmentSide;
+      for (int r = 0; r < kTerrainSegmentSide; r++) s.elevation[r * kTerrainSegmentSide + c] = strip.height(r, i * stride + c);
     }
     const Eigen::Vector3d fit = plane_fit.solve(s.elevation);
     s.roughness_m = std::sqrt((s.elevation - design * fit).squaredNorm() / kTerrainSegmentCells);
-    const double rough_cm = 100 * s.roughness_m, ripple_cm = 100 * ripple_m;
-    // The body wobbles away from the plane of the cells: legs on rocks, legs sinking in sand.
-    const double wobble = kRoughTiltDegPerCm * rough_cm * Uniform(rng, 0.75, 1.25);
-    const double sink = prof.sand ? (kSinkPitchDeg + kSinkPitchDegPerCm * ripple_cm) * Uniform(rng, 0.8, 1.2) : 0.0;
-    const double heading = Uniform(rng, 0, 2 * kPi);
-    s.pitch_deg = std::atan(fit[0]) * kDeg + wobble * std::cos(heading) + sink;
-    s.roll_deg = std::atan(fit[1]) * kDeg + wobble * std::sin(heading);
-    // Angular distance from level: the angle between the body's normal and the vertical.
-    const double tilt =
-        std::acos(std::clamp(std::cos(s.pitch_deg / kDeg) * std::cos(s.roll_deg / kDeg), -1.0, 1.0)) * kDeg;
-    s.tilt_cost = std::max(0.0, tilt + kTiltNoiseDeg * Normal(rng));
-
-    const double slope = std::atan(fit[0]) * kDeg, cross = std::atan(fit[1]) * kDeg;  // of the plane
-    const double walker = kUphillFactor * std::max(0.0, slope) + kDownhillFactor * std::max(0.0, -slope) +
-                          kCrossSlopeFactor * std::fabs(cross) + kStepDegPerCm * std::pow(rough_cm, kStepExponent);
-    const double slows = (1 - o.policy_divergence) * tilt + o.policy_divergence * walker;
-    const double slowdown =
-        1 + kSlowdownPerDeg * slows + (prof.sand ? kSandSlowdown + kSandSlowdownPerCm * ripple_cm : 0.0);
-    const double velocity = kCommandedVelocity / slowdown;
-    const double dt = length / velocity * (1 + kTimingNoise * Normal(rng));
-    s.slowdown = kCommandedVelocity * dt / length;  // c_s of eq. (4)
+    Measure(prof, fit, ripple_m, kTerrainSegmentSide * cell, o, rng, &s);
     out.push_back(std::move(s));
   }
   // Eq. (4): c^T_i = median{c_s,k} over the window of consecutive segments around i.
