@@ -19,9 +19,11 @@ std::vector<core::OptionSpec> Specs() {
   // clang-format off
   return {
       {"discriminator_hidden", OptionType::kString, std::string("auto"),
-       "hidden layer sizes of each class's discriminator (inputs-...-2)", 0, 0, {}},
+       "hidden layer sizes of each class's discriminator (inputs-...-2); auto: max(30, 4·inputs), max(15, 2·inputs) "
+       "(the paper: 30,30,15)", 0, 0, {}},
       {"encoder_hidden", OptionType::kString, std::string("auto"),
-       "hidden layer sizes of each class's encoder (inputs-...-latent); the decoder mirrors them", 0, 0, {}},
+       "hidden layer sizes of each class's encoder (inputs-...-latent), auto as the discriminator's; the decoder "
+       "mirrors them", 0, 0, {}},
       {"latent", OptionType::kInt, int64_t{d.latent},
        "size Z of the autoencoder's code; 0: by the inputs, clamp(ceil(inputs/4), 2, 16)", 0, 64, {}},
       {"learning_rate", OptionType::kNumber, d.learning_rate, "Adam's learning rate", 1e-9, 1, {}},
@@ -58,11 +60,11 @@ std::vector<core::OptionSpec> Specs() {
        "replay and extract per class as many samples as real ones it rests on (at least samples, at most 5000)",
        0, 0, {}},
       {"reservoir", OptionType::kInt, int64_t{d.reservoir},
-       "real samples per class kept in the model (reservoir sampling) and replayed and extracted as they are "
-       "(they travel to peers)", 0, 100000, {}},
+       "real samples per class kept in the model (reservoir sampling) and replayed as they are; decoded samples "
+       "make up the rest of the class's support (the rows travel in the model)", 0, 100000, {}},
       {"share_reservoir", OptionType::kBool, d.share_reservoir,
-       "EXTRACT (what peers merge) gives the reservoir's real samples too; off: decoded samples only, the "
-       "reservoir serves this learner's own replay", 0, 0, {}},
+       "peers may merge the reservoir's real samples (a peer does when both share); off: they merge decoded "
+       "samples only and the reservoir serves this learner's own replay", 0, 0, {}},
       {"distill", OptionType::kBool, d.distill,
        "replayed and extracted samples train every discriminator towards the belief of the model that "
        "decoded them (soft targets) instead of 1 for their class and 0 for the others", 0, 0, {}},
