@@ -1,12 +1,16 @@
 // Helpers for the daemon parts' tests beyond fakes.h: rows as a core::Dataset and as the CBOR
-// arguments rmxctl sends for them. Header-only.
+// arguments rmxctl sends for them, and a team PKI with revocation lists signed by its CA. Header-only.
 #pragma once
 
+#include <cstdlib>
+#include <set>
 #include <string>
 #include <vector>
 
 #include "core/cbor.h"
 #include "core/dataset.h"
+#include "core/signature.h"
+#include "net/messages.h"
 
 namespace rmx::daemon::fake {
 
@@ -28,6 +32,27 @@ inline core::Json RowsArgs(const core::Dataset& d, core::Json extra = core::Json
   extra["labels"] = d.labels;
   if (!d.context_ids.empty()) extra["context_ids"] = d.context_ids;
   return extra;
+}
+
+// A team made by config/security/make-team.sh in `dir` with certificates for `robots`; false on failure.
+inline bool MakeTeam(const std::string& dir, const std::string& robots) {
+  const std::string cmd = "bash " RMX_SOURCE_DIR "/config/security/make-team.sh " + dir + " " + robots + " >/dev/null";
+  return std::system(cmd.c_str()) == 0;
+}
+
+// A revocation list of `team` as it travels: signed by the team CA, or (by_ca false) by `robot`'s key.
+inline net::RevocationMsg Revocation(const std::string& team, uint64_t serial, std::set<std::string> revoked,
+                                     bool by_ca = true, const std::string& robot = "") {
+  auto signer = by_ca ? core::ModelSigner::Load(team + "/ca.pem", team + "/ca.key")
+                      : core::ModelSigner::Load(team + "/" + robot + "/cert.pem", team + "/" + robot + "/key.pem");
+  if (!signer.ok()) return {};
+  core::RevocationList list;
+  list.serial = serial;
+  list.issued_ms = 1000 + int64_t(serial);
+  list.revoked = std::move(revoked);
+  auto sig = core::SignRevocationList(**signer, list);
+  if (!sig.ok()) return {};
+  return {"test", serial, core::EncodeRevocationList(list), *sig};
 }
 
 }  // namespace rmx::daemon::fake

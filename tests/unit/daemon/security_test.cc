@@ -6,11 +6,11 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
-#include <cstdlib>
 #include <filesystem>
 
 #include "core/cbor.h"
 #include "unit/core/test_util.h"
+#include "unit/daemon/fakes_extra.h"
 
 namespace rmx::daemon {
 namespace {
@@ -22,8 +22,7 @@ class SecurityTest : public ::testing::Test {
   static void SetUpTestSuite() {
     char tmpl[] = "/tmp/rmx-security-test-XXXXXX";
     dir_ = mkdtemp(tmpl);
-    const std::string cmd = "bash " RMX_SOURCE_DIR "/config/security/make-team.sh " + dir_ + "/team r1 r2 >/dev/null";
-    ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
+    ASSERT_TRUE(fake::MakeTeam(dir_ + "/team", "r1 r2"));
   }
   static void TearDownTestSuite() { fs::remove_all(dir_); }
 
@@ -56,17 +55,7 @@ class SecurityTest : public ::testing::Test {
   }
   // A revocation list signed by the team CA (or by r2's key, which is not the CA).
   static net::RevocationMsg Revocation(uint64_t serial, std::set<std::string> revoked, bool by_ca = true) {
-    const std::string team = dir_ + "/team";
-    auto signer = by_ca ? core::ModelSigner::Load(team + "/ca.pem", team + "/ca.key")
-                        : core::ModelSigner::Load(team + "/r2/cert.pem", team + "/r2/key.pem");
-    EXPECT_TRUE(signer.ok()) << signer.status().ToString();
-    core::RevocationList list;
-    list.serial = serial;
-    list.issued_ms = 1000 + int64_t(serial);
-    list.revoked = std::move(revoked);
-    auto sig = core::SignRevocationList(**signer, list);
-    EXPECT_TRUE(sig.ok()) << sig.status().ToString();
-    return {"test", serial, core::EncodeRevocationList(list), *sig};
+    return fake::Revocation(dir_ + "/team", serial, std::move(revoked), by_ca, "r2");
   }
   std::unique_ptr<Security> Make(const core::Config& c) {
     auto s = Security::Create(c, store_.get());
