@@ -245,103 +245,143 @@ double Disagreement(const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
   return worst;
 }
 
-Status Traversability(const BenchOptions& o) {
-  const long segments = o.smoke ? 200 : 2000;
+// Training rows (heights around 0, labelled with their summed magnitude) and `segments` segments to
+// assess, one per column, drawn in that order from one seeded generator.
+struct TerrainData {
+  core::Dataset train;
+  Eigen::MatrixXd segments;
+};
+
+TerrainData MakeTerrainData(long segments) {
   std::mt19937_64 rng(31);
   std::normal_distribution<double> g(0, 0.05);
-  core::Dataset train;
-  train.features = Names("h", learn::kTraversabilityInputs);
-  train.x.resize(128, learn::kTraversabilityInputs);
-  for (long i = 0; i < train.x.size(); i++) train.x.data()[i] = g(rng);
-  for (long i = 0; i < train.size(); i++) train.labels.push_back(std::to_string(train.x.row(i).cwiseAbs().sum()));
-  Eigen::MatrixXd all(learn::kTraversabilityInputs, segments);  // one segment per column
-  for (long i = 0; i < all.size(); i++) all.data()[i] = g(rng);
-  const auto time_us = [&](const std::function<Status()>& run, std::vector<double>* us, long per) -> Status {
-    for (int r = 0; r < o.repeats; r++) {
-      const auto t0 = Clock::now();
-      RMX_RETURN_IF_ERROR(run());
-      us->push_back(Seconds(t0) * 1e6 / double(per));
-    }
-    return Status::Ok();
-  };
+  TerrainData d;
+  d.train.features = Names("h", learn::kTraversabilityInputs);
+  d.train.x.resize(128, learn::kTraversabilityInputs);
+  for (long i = 0; i < d.train.x.size(); i++) d.train.x.data()[i] = g(rng);
+  for (long i = 0; i < d.train.size(); i++) d.train.labels.push_back(std::to_string(d.train.x.row(i).cwiseAbs().sum()));
+  d.segments.resize(learn::kTraversabilityInputs, segments);
+  for (long i = 0; i < d.segments.size(); i++) d.segments.data()[i] = g(rng);
+  return d;
+}
+
+// Runs `run` `repeats` times, appending each run's microseconds per item (`per` items a run) to `us`.
+Status TimeUs(int repeats, const std::function<Status()>& run, std::vector<double>* us, long per) {
+  for (int r = 0; r < repeats; r++) {
+    const auto t0 = Clock::now();
+    RMX_RETURN_IF_ERROR(run());
+    us->push_back(Seconds(t0) * 1e6 / double(per));
+  }
+  return Status::Ok();
+}
+
+// The learner's own answers one at a time, against its batch path and the same nets in OpenCV's dnn.
+Status CheckTraversabilityAgreement(const learn::TraversabilityLearner& tl, OpenCvCostNets& cv_nets,
+                                    const Eigen::MatrixXd& all) {
+  const long segments = all.cols();
+  Eigen::VectorXd own_cost(segments), own_a(segments);
+  for (long i = 0; i < segments; i++) {
+    RMX_ASSIGN_OR_RETURN(learn::TerrainAssessment a, tl.AssessOwn(all.col(i)));
+    own_cost[i] = a.cost;
+    own_a[i] = a.a;
+  }
+  Eigen::VectorXd cost, a;
+  RMX_RETURN_IF_ERROR(tl.AssessOwnBatch(all, &cost, &a));
+  if (Disagreement(cost, own_cost) > 1e-9 || Disagreement(a, own_a) > 1e-9)
+    return Status::Internal("AssessOwnBatch disagrees with AssessOwn");
+  Assess(cv_nets, all, &cost, &a);
+  // float32 in OpenCV: agreement to single precision, relative to the larger magnitude.
+  const double cv_off = std::max(Disagreement(cost, own_cost), Disagreement(a, own_a));
+  if (cv_off > 1e-4)
+    return Status::Internal("the OpenCV dnn copy of the nets disagrees with AssessOwn by " + std::to_string(cv_off));
+  return Status::Ok();
+}
+
+// Microseconds per segment of each repeat: rmx one at a time and in one batch, OpenCV's dnn likewise.
+struct TraversabilityTimes {
+  std::vector<double> one, batch, cv_one, cv_batch;
+};
+
+Status TimeTraversability(int repeats, const learn::TraversabilityLearner& tl, OpenCvCostNets& cv_nets,
+                          const Eigen::MatrixXd& all, TraversabilityTimes* t) {
+  const long segments = all.cols();
+  Eigen::VectorXd cost, a;
+  double sink = 0;
+  // One thread, as rmx's Eigen runs: the ratio compares the code, not the core count.
+  struct OneCvThread {
+    const int before = cv::getNumThreads();
+    OneCvThread() { cv::setNumThreads(1); }
+    ~OneCvThread() { cv::setNumThreads(before); }
+  } one_cv_thread;
+  RMX_RETURN_IF_ERROR(TimeUs(
+      repeats,
+      [&]() -> Status {
+        for (long i = 0; i < segments; i++) {
+          RMX_ASSIGN_OR_RETURN(learn::TerrainAssessment s, tl.AssessOwn(all.col(i)));
+          sink += s.cost + s.a;
+        }
+        return Status::Ok();
+      },
+      &t->one, segments));
+  RMX_RETURN_IF_ERROR(TimeUs(
+      repeats,
+      [&]() -> Status {
+        RMX_RETURN_IF_ERROR(tl.AssessOwnBatch(all, &cost, &a));
+        sink += cost.sum() + a.sum();
+        return Status::Ok();
+      },
+      &t->batch, segments));
+  RMX_RETURN_IF_ERROR(TimeUs(
+      repeats,
+      [&] {
+        for (long i = 0; i < segments; i++) {
+          Assess(cv_nets, all.col(i), &cost, &a);
+          sink += cost[0] + a[0];
+        }
+        return Status::Ok();
+      },
+      &t->cv_one, segments));
+  RMX_RETURN_IF_ERROR(TimeUs(
+      repeats,
+      [&] {
+        Assess(cv_nets, all, &cost, &a);
+        sink += cost.sum() + a.sum();
+        return Status::Ok();
+      },
+      &t->cv_batch, segments));
+  if (!std::isfinite(sink)) return Status::Internal("non-finite assessment");
+  return Status::Ok();
+}
+
+void ReportTraversability(const BenchOptions& o, int channels, const TraversabilityTimes& t) {
+  std::vector<double> ratio_one, ratio_batch;
+  for (size_t r = 0; r < t.one.size(); r++) {
+    ratio_one.push_back(t.one[r] / t.cv_one[r]);
+    ratio_batch.push_back(t.batch[r] / t.cv_batch[r]);
+  }
+  Report(o, "kernels", Label("traversability us/segment", channels), Summarize(t.one), "us");
+  Report(o, "kernels", Label("traversability us/segment opencv-dnn", channels), Summarize(t.cv_one), "us");
+  Report(o, "kernels", Label("traversability ratio", channels), Summarize(ratio_one), "rmx/opencv");
+  Report(o, "kernels", Label("traversability batch us/segment", channels), Summarize(t.batch), "us");
+  Report(o, "kernels", Label("traversability batch us/segment opencv-dnn", channels), Summarize(t.cv_batch), "us");
+  Report(o, "kernels", Label("traversability batch ratio", channels), Summarize(ratio_batch), "rmx/opencv");
+}
+
+Status Traversability(const BenchOptions& o) {
+  const TerrainData data = MakeTerrainData(o.smoke ? 200 : 2000);
   for (int channels : o.smoke ? std::vector<int>{4} : std::vector<int>{4, 8, 16, 32}) {
     learn::TraversabilityOptions opts;
     opts.regressor_epochs = 2;
     opts.autoencoder_epochs = 2;
     opts.channels = channels;
-    learn::TraversabilityLearner tl({"bench", "terrain", "", train.features, 1}, opts);
-    RMX_RETURN_IF_ERROR(tl.Train(train));
-    // The learner's own answers one at a time, against its batch path and the same nets in OpenCV's dnn.
-    Eigen::VectorXd own_cost(segments), own_a(segments);
-    for (long i = 0; i < segments; i++) {
-      RMX_ASSIGN_OR_RETURN(learn::TerrainAssessment a, tl.AssessOwn(all.col(i)));
-      own_cost[i] = a.cost;
-      own_a[i] = a.a;
-    }
+    learn::TraversabilityLearner tl({"bench", "terrain", "", data.train.features, 1}, opts);
+    RMX_RETURN_IF_ERROR(tl.Train(data.train));
     RMX_ASSIGN_OR_RETURN(core::Model snap, tl.Snapshot());
     RMX_ASSIGN_OR_RETURN(OpenCvCostNets cv_nets, OpenCvCostNetsFromPayload(snap.payload));
-    Eigen::VectorXd cost, a;
-    RMX_RETURN_IF_ERROR(tl.AssessOwnBatch(all, &cost, &a));
-    if (Disagreement(cost, own_cost) > 1e-9 || Disagreement(a, own_a) > 1e-9)
-      return Status::Internal("AssessOwnBatch disagrees with AssessOwn");
-    Assess(cv_nets, all, &cost, &a);
-    // float32 in OpenCV: agreement to single precision, relative to the larger magnitude.
-    const double cv_off = std::max(Disagreement(cost, own_cost), Disagreement(a, own_a));
-    if (cv_off > 1e-4)
-      return Status::Internal("the OpenCV dnn copy of the nets disagrees with AssessOwn by " + std::to_string(cv_off));
-
-    std::vector<double> one, batch, cv_one, cv_batch;
-    double sink = 0;
-    // One thread, as rmx's Eigen runs: the ratio compares the code, not the core count.
-    struct OneCvThread {
-      const int before = cv::getNumThreads();
-      OneCvThread() { cv::setNumThreads(1); }
-      ~OneCvThread() { cv::setNumThreads(before); }
-    } one_cv_thread;
-    RMX_RETURN_IF_ERROR(time_us(
-        [&]() -> Status {
-          for (long i = 0; i < segments; i++) {
-            RMX_ASSIGN_OR_RETURN(learn::TerrainAssessment t, tl.AssessOwn(all.col(i)));
-            sink += t.cost + t.a;
-          }
-          return Status::Ok();
-        },
-        &one, segments));
-    RMX_RETURN_IF_ERROR(time_us(
-        [&]() -> Status {
-          RMX_RETURN_IF_ERROR(tl.AssessOwnBatch(all, &cost, &a));
-          sink += cost.sum() + a.sum();
-          return Status::Ok();
-        },
-        &batch, segments));
-    RMX_RETURN_IF_ERROR(time_us(
-        [&] {
-          for (long i = 0; i < segments; i++) {
-            Assess(cv_nets, all.col(i), &cost, &a);
-            sink += cost[0] + a[0];
-          }
-          return Status::Ok();
-        },
-        &cv_one, segments));
-    RMX_RETURN_IF_ERROR(time_us(
-        [&] {
-          Assess(cv_nets, all, &cost, &a);
-          sink += cost.sum() + a.sum();
-          return Status::Ok();
-        },
-        &cv_batch, segments));
-    if (!std::isfinite(sink)) return Status::Internal("non-finite assessment");
-    std::vector<double> ratio_one, ratio_batch;
-    for (size_t r = 0; r < one.size(); r++) {
-      ratio_one.push_back(one[r] / cv_one[r]);
-      ratio_batch.push_back(batch[r] / cv_batch[r]);
-    }
-    Report(o, "kernels", Label("traversability us/segment", channels), Summarize(one), "us");
-    Report(o, "kernels", Label("traversability us/segment opencv-dnn", channels), Summarize(cv_one), "us");
-    Report(o, "kernels", Label("traversability ratio", channels), Summarize(ratio_one), "rmx/opencv");
-    Report(o, "kernels", Label("traversability batch us/segment", channels), Summarize(batch), "us");
-    Report(o, "kernels", Label("traversability batch us/segment opencv-dnn", channels), Summarize(cv_batch), "us");
-    Report(o, "kernels", Label("traversability batch ratio", channels), Summarize(ratio_batch), "rmx/opencv");
+    RMX_RETURN_IF_ERROR(CheckTraversabilityAgreement(tl, cv_nets, data.segments));
+    TraversabilityTimes times;
+    RMX_RETURN_IF_ERROR(TimeTraversability(o.repeats, tl, cv_nets, data.segments, &times));
+    ReportTraversability(o, channels, times);
   }
   return Status::Ok();
 }

@@ -61,53 +61,56 @@ constexpr auto kFirstPollAfter = std::chrono::milliseconds(2);
 
 double Us(Clock::duration d) { return std::chrono::duration<double, std::micro>(d).count(); }
 
-}  // namespace
-
-Status RunLatency(const BenchOptions& o) {
+// Robot A (this process's Bus) and rmxd B (a Team of one), each seeing the other alive. Declared in
+// this order: B stops before A's Bus closes, and A's handler outlives its Bus.
+struct LatencyRig {
   Seen seen;
+  std::unique_ptr<net::Bus> bus;
+  std::unique_ptr<tools::Team> team;
+  long seq = 0;
+  net::MembershipMsg NextMembership() {
+    return net::MembershipMsg{"bench-a", "ctx-" + std::to_string(seq++), 0, {"color:red", "color:green"}, {0.75, 0.25}};
+  }
+};
+
+Status OpenRig(const BenchOptions& o, LatencyRig* rig) {
   // A's Bus first: the Team's client in this process then shares its domain and config.
-  RMX_ASSIGN_OR_RETURN(auto bus, net::Bus::Open({"bench-a", o.domain, o.dds_config, 2000}, &seen));
-  RMX_ASSIGN_OR_RETURN(auto team, tools::Team::Create(o.domain, o.workdir + "/latency"));
+  RMX_ASSIGN_OR_RETURN(rig->bus, net::Bus::Open({"bench-a", o.domain, o.dds_config, 2000}, &rig->seen));
+  RMX_ASSIGN_OR_RETURN(rig->team, tools::Team::Create(o.domain, o.workdir + "/latency"));
+  tools::Team& team = *rig->team;
   core::Json cfg = {{"robot_id", "bench-b"}, {"log_level", "warn"}};
   if (!o.dds_config.empty()) cfg["dds_config"] = o.dds_config;
-  RMX_RETURN_IF_ERROR(team->Start(cfg));
-  if (!seen.Wait("bench-b", std::chrono::seconds(10))) return Status::Timeout("bench-b's announce never arrived");
-  RMX_RETURN_IF_ERROR(bus->Announce({"bench-a", "rmx-bench", net::kProtocolVersion, 1, core::ToCbor(core::Json::object())}));
-  RMX_RETURN_IF_ERROR(team->WaitUntil(
+  RMX_RETURN_IF_ERROR(team.Start(cfg));
+  if (!rig->seen.Wait("bench-b", std::chrono::seconds(10))) return Status::Timeout("bench-b's announce never arrived");
+  RMX_RETURN_IF_ERROR(rig->bus->Announce({"bench-a", "rmx-bench", net::kProtocolVersion, 1, core::ToCbor(core::Json::object())}));
+  return team.WaitUntil(
       [&] {
-        auto p = team->Call("bench-b", "peers");
+        auto p = team.Call("bench-b", "peers");
         if (!p.ok()) return false;
         for (const auto& peer : (*p)["peers"])
           if (peer["robot_id"] == "bench-a" && peer["alive"].get<bool>()) return true;
         return false;
       },
-      std::chrono::seconds(10), "bench-b to see bench-a"));
-  long seq = 0;
-  auto membership = [&] {
-    return net::MembershipMsg{"bench-a", "ctx-" + std::to_string(seq++), 0, {"color:red", "color:green"}, {0.75, 0.25}};
-  };
+      std::chrono::seconds(10), "bench-b to see bench-a");
+}
 
-  Note("latency: membership A -> stored by rmxd B (by B's clock, and as a stats poll first sees it), ddsperf "
-       "ping-pong median/2, stats verb round trip");
-  const int samples = o.smoke ? 5 : 50;
-  // Three measurements of o.repeats cases each: memberships one by one, ddsperf, bursts.
-  tools::Progress progress("latency case", 3 * o.repeats);
-  BenchOptions so = o;
-  so.progress = &progress;
-  const std::string of_n = "/" + std::to_string(o.repeats);
+// Memberships one by one: A -> taken and stored by B (B's clock), as a stats poll first sees it, and
+// the stats verb's round trip.
+Status MeasureOneByOne(LatencyRig& rig, const BenchOptions& so, const std::string& of_n) {
+  const int samples = so.smoke ? 5 : 50;
   std::vector<double> lat, taken, polled, rtt;
-  for (int r = 0; r < samples * o.repeats; r++) {
-    if (r % samples == 0) progress.Next("memberships one by one, repeat " + std::to_string(r / samples + 1) + of_n);
-    RMX_ASSIGN_OR_RETURN(Stored before, MembershipsStored(*team, "bench-b"));
+  for (int r = 0; r < samples * so.repeats; r++) {
+    if (r % samples == 0) so.progress->Next("memberships one by one, repeat " + std::to_string(r / samples + 1) + of_n);
+    RMX_ASSIGN_OR_RETURN(Stored before, MembershipsStored(*rig.team, "bench-b"));
     const auto t0 = Clock::now();
     const int64_t t0_us = NowUs();
-    RMX_RETURN_IF_ERROR(bus->PublishMembership(membership()));
+    RMX_RETURN_IF_ERROR(rig.bus->PublishMembership(rig.NextMembership()));
     // B's clock times it: the first poll waits, so that it does not compete with the membership for
     // B's control thread.
     std::this_thread::sleep_for(kFirstPollAfter);
     for (;;) {
       const auto p0 = Clock::now();
-      RMX_ASSIGN_OR_RETURN(Stored now, MembershipsStored(*team, "bench-b"));
+      RMX_ASSIGN_OR_RETURN(Stored now, MembershipsStored(*rig.team, "bench-b"));
       rtt.push_back(Us(Clock::now() - p0));
       if (now.count > before.count) {
         if (now.last_us < t0_us) return Status::Internal("bench-b stored a membership before it was published");
@@ -123,25 +126,33 @@ Status RunLatency(const BenchOptions& o) {
   Report(so, "latency", "membership A->stored by B", Summarize(lat), "us");
   Report(so, "latency", "membership A->seen stored by a stats poll", Summarize(polled), "us");
   Report(so, "latency", "stats verb round trip", Summarize(rtt), "us");
+  return Status::Ok();
+}
+
+Status MeasureDdsperf(const BenchOptions& so, const std::string& of_n) {
   std::vector<double> dds;
-  for (int r = 0; r < o.repeats; r++) {
-    progress.Next("ddsperf ping-pong, repeat " + std::to_string(r + 1) + of_n);
-    RMX_ASSIGN_OR_RETURN(double us, DdsperfRoundTripMedianUs(o, o.smoke ? 2 : 3));
+  for (int r = 0; r < so.repeats; r++) {
+    so.progress->Next("ddsperf ping-pong, repeat " + std::to_string(r + 1) + of_n);
+    RMX_ASSIGN_OR_RETURN(double us, DdsperfRoundTripMedianUs(so, so.smoke ? 2 : 3));
     dds.push_back(us / 2);
   }
   Report(so, "latency", "ddsperf ping-pong median/2", Summarize(dds), "us");
+  return Status::Ok();
+}
 
-  const int burst = o.smoke ? 200 : 2000;
+// A burst of memberships until B has stored them all, by B's clock.
+Status MeasureBurst(LatencyRig& rig, const BenchOptions& so, const std::string& of_n) {
+  const int burst = so.smoke ? 200 : 2000;
   std::vector<double> rate;
-  for (int r = 0; r < o.repeats; r++) {
-    progress.Next("burst of " + std::to_string(burst) + " memberships, repeat " + std::to_string(r + 1) + of_n);
-    RMX_ASSIGN_OR_RETURN(Stored before, MembershipsStored(*team, "bench-b"));
+  for (int r = 0; r < so.repeats; r++) {
+    so.progress->Next("burst of " + std::to_string(burst) + " memberships, repeat " + std::to_string(r + 1) + of_n);
+    RMX_ASSIGN_OR_RETURN(Stored before, MembershipsStored(*rig.team, "bench-b"));
     const int64_t t0_us = NowUs();
-    for (int i = 0; i < burst; i++) RMX_RETURN_IF_ERROR(bus->PublishMembership(membership()));
+    for (int i = 0; i < burst; i++) RMX_RETURN_IF_ERROR(rig.bus->PublishMembership(rig.NextMembership()));
     Stored got = before;
-    RMX_RETURN_IF_ERROR(team->WaitUntil(
+    RMX_RETURN_IF_ERROR(rig.team->WaitUntil(
         [&] {
-          auto c = MembershipsStored(*team, "bench-b");
+          auto c = MembershipsStored(*rig.team, "bench-b");
           if (c.ok()) got = *c;
           return got.count >= before.count + uint64_t(burst);
         },
@@ -150,6 +161,24 @@ Status RunLatency(const BenchOptions& o) {
     rate.push_back(burst / (double(std::max<int64_t>(1, got.last_us - t0_us)) / 1e6));
   }
   Report(so, "latency", "memberships stored/s (burst " + std::to_string(burst) + ")", Summarize(rate), "1/s");
+  return Status::Ok();
+}
+
+}  // namespace
+
+Status RunLatency(const BenchOptions& o) {
+  LatencyRig rig;
+  RMX_RETURN_IF_ERROR(OpenRig(o, &rig));
+  Note("latency: membership A -> stored by rmxd B (by B's clock, and as a stats poll first sees it), ddsperf "
+       "ping-pong median/2, stats verb round trip");
+  // Three measurements of o.repeats cases each: memberships one by one, ddsperf, bursts.
+  tools::Progress progress("latency case", 3 * o.repeats);
+  BenchOptions so = o;
+  so.progress = &progress;
+  const std::string of_n = "/" + std::to_string(o.repeats);
+  RMX_RETURN_IF_ERROR(MeasureOneByOne(rig, so, of_n));
+  RMX_RETURN_IF_ERROR(MeasureDdsperf(so, of_n));
+  RMX_RETURN_IF_ERROR(MeasureBurst(rig, so, of_n));
   progress.Finish();
   return Status::Ok();
 }
