@@ -18,6 +18,15 @@ namespace {
 using core::Json;
 constexpr int kDomain = 72;  // unit tests' DDS domains: this 72, transfer 78, sync 74-77, net 201
 
+// A manifest or a model of `owner`'s learner l, version 1, with no kind nor content: the owner alone
+// gets it dropped.
+template <typename M>
+M Offer(const std::string& owner) {
+  M m;
+  m.owner = owner, m.learner = "l", m.version = 1;
+  return m;
+}
+
 class BusCallbacksTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
@@ -139,18 +148,8 @@ TEST_F(BusCallbacksTest, ARevocationListIsAdoptedOnceAndTheRevokedRobotIsIgnored
   m.learner_kind = "property";
   daemon_->OnMapping(std::move(m));
   daemon_->OnChunkRequest({"p2", me_, "l", 1, {"d"}});
-  net::ManifestMsg manifest;
-  manifest.owner = "p2";
-  manifest.learner = "l";
-  manifest.kind = "property";
-  manifest.version = 1;
-  daemon_->OnManifest(std::move(manifest));
-  core::WireModel model;
-  model.owner = "p2";
-  model.learner = "l";
-  model.kind = "property";
-  model.version = 1;
-  daemon_->OnModel(std::move(model));
+  daemon_->OnManifest(Offer<net::ManifestMsg>("p2"));
+  daemon_->OnModel(Offer<core::WireModel>("p2"));
   // The model goes through the batcher to the control executor: wait for its intake.
   long dropped = 0;
   for (int i = 0; i < 50 && (dropped = Counter("models_dropped/revoked")) == 0; i++)

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "core/cbor.h"
+#include "core/config.h"
 #include "core/dataset.h"
 #include "core/signature.h"
 #include "net/messages.h"
@@ -23,6 +24,17 @@ inline core::Dataset Rows(const std::vector<std::string>& features, const std::v
     for (size_t j = 0; j < features.size(); j++) d.x(long(i), long(j)) = x[i][j];
   d.labels = labels;
   return d;
+}
+
+// A learner of `kind` on sensor domain "d", or fed by the scores of `inputs_from` when given.
+inline core::LearnerConfig LearnerOf(const std::string& name, const std::string& kind,
+                                     std::vector<std::string> inputs_from = {}) {
+  core::LearnerConfig c;
+  c.name = name;
+  c.kind = kind;
+  c.domain = inputs_from.empty() ? "d" : "";
+  c.inputs_from = std::move(inputs_from);
+  return c;
 }
 
 // The arguments of a verb that carries rows (DatasetArg's form), plus `extra` fields.

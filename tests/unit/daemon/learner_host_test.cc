@@ -6,28 +6,14 @@
 
 #include "unit/core/test_util.h"
 #include "unit/daemon/fakes.h"
+#include "unit/daemon/fakes_extra.h"
 
 namespace rmx::daemon {
 namespace {
 
-core::Dataset Rows(const std::vector<std::string>& features, const std::vector<std::vector<double>>& x,
-                   const std::vector<std::string>& labels) {
-  core::Dataset d;
-  d.features = features;
-  d.x.resize(long(x.size()), long(features.size()));
-  for (size_t i = 0; i < x.size(); i++)
-    for (size_t j = 0; j < features.size(); j++) d.x(long(i), long(j)) = x[i][j];
-  d.labels = labels;
-  return d;
-}
+using fake::Rows;
 
-core::LearnerConfig Learner(const std::string& name, const std::string& kind) {
-  core::LearnerConfig c;
-  c.name = name;
-  c.kind = kind;
-  c.domain = "d";
-  return c;
-}
+core::LearnerConfig Learner(const std::string& name, const std::string& kind) { return fake::LearnerOf(name, kind); }
 
 class LearnerHostTest : public ::testing::Test {
  protected:

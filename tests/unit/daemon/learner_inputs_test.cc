@@ -16,12 +16,7 @@ namespace {
 using fake::Rows;
 
 core::LearnerConfig Learner(const std::string& name, std::vector<std::string> inputs_from = {}) {
-  core::LearnerConfig c;
-  c.name = name;
-  c.kind = "toy";
-  c.domain = inputs_from.empty() ? "d" : "";
-  c.inputs_from = std::move(inputs_from);
-  return c;
+  return fake::LearnerOf(name, "toy", std::move(inputs_from));
 }
 
 class LearnerInputsTest : public ::testing::Test {

@@ -21,11 +21,7 @@ using fake::Rows;
 using fake::RowsArgs;
 
 core::LearnerConfig Learner(const std::string& name, const std::string& kind = "toy") {
-  core::LearnerConfig c;
-  c.name = name;
-  c.kind = kind;
-  c.domain = "d";
-  return c;
+  return fake::LearnerOf(name, kind);
 }
 
 class LearnerVerbsTest : public ::testing::Test {
