@@ -1,4 +1,4 @@
-// Daemon's bus callbacks (bus_callbacks.cc) on a started daemon (DDS domain 72, loopback): each test
+// Daemon's bus callbacks (bus_callbacks.cc) on a started daemon (DDS domain 71, loopback): each test
 // calls a callback directly, as the receive thread would, then reads the daemon's counters and peer
 // table through rmx/Command (`stats`, `peers`), which the control executor answers after the tasks the
 // callbacks queued. Each test has its own robot id, so tests running side by side are just peers.
@@ -16,7 +16,7 @@ namespace rmx::daemon {
 namespace {
 
 using core::Json;
-constexpr int kDomain = 72;  // unit tests' DDS domains: this 72, transfer 78, sync 74-77, net 201
+constexpr int kDomain = 71;  // unit tests' DDS domains: this 71, transfer 78, sync 74-77, net 201
 
 // A manifest or a model of `owner`'s learner l, version 1, with no kind nor content: the owner alone
 // gets it dropped.
