@@ -104,6 +104,7 @@ Status SensorProfile::Validate() const {
   for (double sd : {color_noise, texture_noise, laser_noise})
     if (!std::isfinite(sd) || sd < 0) return bad("noise must be finite and >= 0");
   if (!(laser_missing_rate >= 0 && laser_missing_rate < 1)) return bad("laser missing rate must be in [0, 1)");
+
   return Status::Ok();
 }
 
@@ -143,7 +144,7 @@ Reading Sensor::Instance(int object_index, long instance) const {
   return Sample(object_index, instance, kInstanceStream);
 }
 
-Reading Sensor::Sample(int object_index, long instance, uint64_t stream) const {
+Reading Sensor::Sample(int object_index, long instance, uint64_t stream, int view) const {
   assert(object_index >= 0 && object_index < world_.size() && instance >= 0);
   const Object& o = world_.object(object_index);
   std::mt19937_64 rng(Mix(Mix(Mix(seed_ ^ Mix(stream)) ^ uint64_t(object_index)) ^ uint64_t(instance)));
@@ -159,15 +160,15 @@ Reading Sensor::Sample(int object_index, long instance, uint64_t stream) const {
   r.object = object_index;
   r.instance = instance;
   r.context_id = o.name + "#" + std::to_string(instance);
+  // Only a world with views draws one, so a one-view world's readings are what they always were.
+  r.view = view >= 0 ? view : world_.ViewOf(object_index, instance);
 
-  Eigen::Vector3d rgb = profile_.color_response * o.Truth(Aspect::kColor) + profile_.color_offset;
-  rgb = noisy(rgb, profile_.color_noise).cwiseMin(1.0);
-  r.values["color." + profile_.color_space] = profile_.color_space == "hsv" ? Eigen::Vector3d(RgbToHsv(rgb)) : rgb;
-  r.values["texture.gabor"] = noisy(o.Truth(Aspect::kTexture), profile_.texture_noise);
+  r.values["color." + profile_.color_space] = ColorReading(noisy(CameraMean(o, r.view), profile_.color_noise));
+  r.values["texture.gabor"] = noisy(o.Seen(Aspect::kTexture, r.view), profile_.texture_noise);
 
   const bool missed = std::uniform_real_distribution<double>(0.0, 1.0)(rng) < profile_.laser_missing_rate;
-  Eigen::VectorXd curvature = noisy(o.Truth(Aspect::kShape), profile_.laser_noise);
-  Eigen::VectorXd extent = noisy(o.Truth(Aspect::kSize), profile_.laser_noise);
+  Eigen::VectorXd curvature = noisy(o.Seen(Aspect::kShape, r.view), profile_.laser_noise);
+  Eigen::VectorXd extent = noisy(o.Seen(Aspect::kSize, r.view), profile_.laser_noise);
   if (profile_.has_laser) {
     if (missed) {
       curvature.setConstant(NAN);
@@ -177,6 +178,15 @@ Reading Sensor::Sample(int object_index, long instance, uint64_t stream) const {
     r.values["size.extent"] = extent;
   }
   return r;
+}
+
+Eigen::Vector3d Sensor::CameraMean(const Object& o, int view) const {
+  return profile_.color_response * o.Seen(Aspect::kColor, view) + profile_.color_offset;
+}
+
+Eigen::VectorXd Sensor::ColorReading(const Eigen::VectorXd& rgb_after_noise) const {
+  const Eigen::Vector3d rgb = rgb_after_noise.cwiseMin(1.0);
+  return profile_.color_space == "hsv" ? Eigen::Vector3d(RgbToHsv(rgb)) : rgb;
 }
 
 Result<const DomainInfo*> Sensor::Sensed(const std::string& domain, int count) const {
@@ -196,7 +206,8 @@ Result<core::Dataset> Sensor::PropertyTrainingSet(const std::string& domain, int
   out.features = d->dims;
   std::vector<Eigen::VectorXd> rows;
   for (const auto& property : PropertyNames(d->aspect)) {
-    const std::vector<int> objects = world_.ObjectsWith(d->aspect, property);
+    // The sides that show the property, so that a side of another colour trains that colour.
+    const std::vector<std::pair<int, int>> objects = world_.ViewsWith(d->aspect, property);
     if (objects.empty()) continue;
     long draw = 0;  // round-robin over the objects; a missed reading is replaced by the next draw
     for (int k = 0; k < instances_per_property; k++) {
@@ -204,7 +215,8 @@ Result<core::Dataset> Sensor::PropertyTrainingSet(const std::string& domain, int
         if (draw > kMaxDrawsPerRow * instances_per_property)
           return Status::FailedPrecondition("sensor '" + profile_.name + "' misses nearly every laser reading");
         const long n = long(objects.size());
-        Reading r = Sample(objects[size_t(draw % n)], draw / n, kTrainingStream);
+        const auto [object, view] = objects[size_t(draw % n)];
+        Reading r = Sample(object, draw / n, kTrainingStream, view);
         draw++;
         const Eigen::VectorXd& v = r.values.at(domain);
         if (!v.allFinite()) continue;

@@ -72,6 +72,7 @@ struct SensorProfile {
 struct Reading {
   int object = -1;
   long instance = 0;
+  int view = 0;                                   // the side of the object it shows (Object::views)
   std::string context_id;                         // "<object name>#<instance>", e.g. "obj3#17"
   std::map<std::string, Eigen::VectorXd> values;  // per sensed domain; NaN = laser reading missing
 };
@@ -96,8 +97,8 @@ class Sensor {
   Reading Instance(int object_index, long instance) const;
 
   // instances_per_property rows for each property of the domain that some object has (in
-  // PropertyNames order), labelled with the property name, drawn round-robin from the objects that
-  // have it, from a stream independent of Instance() (so they can be held out against it), without
+  // PropertyNames order), labelled with the property name, drawn round-robin from the objects (the
+  // sides of objects, in a world with views) that show it, from a stream independent of Instance() (so they can be held out against it), without
   // missing readings. kInvalidArgument for an unknown domain or a count < 1; kNotFound when this
   // sensor does not sense the domain; kFailedPrecondition if the laser misses nearly always.
   Result<core::Dataset> PropertyTrainingSet(const std::string& domain, int instances_per_property) const;
@@ -106,8 +107,16 @@ class Sensor {
   // "obj3#17"; rows of a missed laser reading are NaN. Errors as for PropertyTrainingSet.
   Result<core::Dataset> ObjectInstances(const std::string& domain, int per_object) const;
 
+  // The camera's noise-free reading of view `view` of o, in RGB before noise and clamping (M·c +
+  // offset), and what the camera reports for an RGB value with its noise added (clamped to [0,1],
+  // in the profile's colour space). Exposed for the world's ceiling (sim/ceiling.h).
+  Eigen::Vector3d CameraMean(const Object& o, int view) const;
+  Eigen::VectorXd ColorReading(const Eigen::VectorXd& rgb_after_noise) const;
+
+
  private:
-  Reading Sample(int object_index, long instance, uint64_t stream) const;
+  // view >= 0 shows that side (property training sets); -1 the world's side of the instance.
+  Reading Sample(int object_index, long instance, uint64_t stream, int view = -1) const;
   // The domain, if this sensor senses it; errors as for PropertyTrainingSet.
   Result<const DomainInfo*> Sensed(const std::string& domain, int count) const;
 

@@ -4,6 +4,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
+#include <set>
 
 #include "sim/sensor.h"
 
@@ -57,7 +59,7 @@ TEST(World, PropertiesHaveThePaperShape) {
 }
 
 TEST(World, FromObjectsFillsPrototypesAndRefusesBadObjects) {
-  Object mug{"mug", {"red", "smooth", "round", "small"}, {}};
+  Object mug{"mug", {"red", "smooth", "round", "small"}, {}, {}};
   auto w = World::FromObjects({mug});
   ASSERT_TRUE(w.ok()) << w.status().ToString();
   EXPECT_EQ(w->object(0).Truth(Aspect::kColor), *Prototype(Aspect::kColor, "red"));
@@ -230,6 +232,80 @@ TEST(Sensor, ColoursAreSeparableButOverlap) {
   const double accuracy = double(right) / double(test.size());
   EXPECT_GT(accuracy, 0.7);
   EXPECT_LT(accuracy, 0.99);
+}
+
+}  // namespace
+}  // namespace rmx::sim
+
+namespace rmx::sim {
+namespace {
+
+TEST(WorldOptions, DefaultsGiveTheOriginalWorld) {
+  const World a = World::Make(9, 30), b = World::Make(9, 30, WorldOptions{});
+  for (int i = 0; i < a.size(); i++)
+    for (Aspect asp : kAspects) {
+      EXPECT_EQ(a.object(i).Property(asp), b.object(i).Property(asp));
+      EXPECT_EQ(a.object(i).Truth(asp), b.object(i).Truth(asp));
+    }
+  EXPECT_EQ(a.object(0).ViewCount(), 1);
+  WorldOptions bad;
+  bad.spread_scale = -1;
+  EXPECT_FALSE(bad.Validate().ok());
+  bad = WorldOptions();
+  bad.views = 0;
+  EXPECT_FALSE(bad.Validate().ok());
+  bad = WorldOptions();
+  bad.view_change = 1.5;
+  EXPECT_FALSE(bad.Validate().ok());
+}
+
+TEST(WorldOptions, DistinctPairsRepeatAColourAndTextureOnlyOnceAllAreTaken) {
+  WorldOptions o;
+  o.layout = WorldOptions::Layout::kDistinctPairs;
+  for (uint64_t seed = 1; seed <= 20; seed++) {
+    const World w = World::Make(seed, 34, o);
+    std::map<std::pair<std::string, std::string>, int> pairs;
+    for (const auto& obj : w.objects()) pairs[{obj.Property(Aspect::kColor), obj.Property(Aspect::kTexture)}]++;
+    int repeats = 0;
+    for (const auto& [p, n] : pairs) {
+      EXPECT_LE(n, 2);
+      repeats += n - 1;
+    }
+    EXPECT_EQ(repeats, 34 - 24) << "seed " << seed;  // 24 pairs exist; 10 objects must share one
+    for (const auto& c : PropertyNames(Aspect::kColor)) EXPECT_GE(w.ObjectsWith(Aspect::kColor, c).size(), 5u);
+  }
+}
+
+TEST(WorldOptions, SidesShowOtherPropertiesAtTheirRateAndTwoSensorsSeeTheSameSide) {
+  WorldOptions o;
+  o.views = 3;
+  o.view_scale = 0.5;
+  o.view_change = 0.5;
+  o.spread_scale = 2;
+  const World w = World::Make(4, 200, o);
+  int changed = 0, later = 0;
+  for (const auto& obj : w.objects()) {
+    ASSERT_EQ(obj.ViewCount(), 3);
+    EXPECT_EQ(obj.ViewProperty(Aspect::kColor, 0), obj.Property(Aspect::kColor));  // the first side is the object's
+    for (int v = 1; v < 3; v++, later++) changed += obj.ViewProperty(Aspect::kColor, v) != obj.Property(Aspect::kColor);
+    for (int v = 0; v < 3; v++)
+      EXPECT_TRUE((obj.Seen(Aspect::kColor, v).array() >= 0).all() && (obj.Seen(Aspect::kColor, v).array() <= 1).all());
+  }
+  EXPECT_NEAR(double(changed) / later, 0.5, 0.06);
+  const Sensor a(w, *SensorProfile::ByName("rgb-camera"), 1), b(w, *SensorProfile::ByName("hsv-camera"), 2);
+  std::set<int> seen;
+  for (long k = 0; k < 30; k++) {
+    EXPECT_EQ(a.Instance(7, k).view, b.Instance(7, k).view);
+    seen.insert(a.Instance(7, k).view);
+  }
+  EXPECT_EQ(seen.size(), 3u);
+  // A property is trained from the sides that show it, whatever object they belong to.
+  auto train = a.PropertyTrainingSet("color.rgb", 60);
+  ASSERT_TRUE(train.ok());
+  for (long i = 0; i < train->size(); i++) {
+    const Eigen::VectorXd proto = *Prototype(Aspect::kColor, train->labels[size_t(i)]);
+    EXPECT_LT((train->x.row(i).transpose() - proto).norm(), 0.75) << train->labels[size_t(i)];
+  }
 }
 
 }  // namespace
