@@ -11,6 +11,24 @@
 
 namespace rmx::core {
 
+// How the values of paired features correspond, learned from shared observations (optional; the
+// property mapping's, lib/transfer/value_map.h). In its space, own value i ≈ Σ_j weights(i, j) ·
+// peer value j + weights(i, peer.size()).
+struct ValueMap {
+  // "membership^(1/T)": memberships read as s^(1/T) (T = temperature); "" = no value map.
+  std::string space;
+  double temperature = 0;
+  std::vector<std::string> peer;  // the peer's feature names, one per column before the constant
+  std::vector<std::string> own;   // own feature names, one per row
+  Eigen::MatrixXd weights;        // own.size() × (peer.size() + 1)
+
+  bool empty() const { return space.empty(); }
+  // x (the peer's values, NaN = missing, in `peer_names` order) carried into own values, in `own`
+  // order: W·[u;1] read back to memberships (clamped to [0, 1]) when every input is present, else
+  // all NaN (the caller then copies paired values as they are).
+  Eigen::VectorXd Apply(const std::vector<std::string>& peer_names, const Eigen::VectorXd& x) const;
+};
+
 struct Mapping {
   std::string peer;                               // the other robot
   std::string kind;                               // learner kind it serves
@@ -20,6 +38,7 @@ struct Mapping {
   Eigen::MatrixXd evidence;                       // e.g. the confusion matrix, rows = own names
   std::vector<std::string> evidence_rows, evidence_cols;
   uint64_t samples = 0;                           // how many paired observations it rests on
+  ValueMap values;                                // how paired values correspond; empty = as they are
 
   bool IsIdentity() const { return pairs.empty() && scalars.empty(); }
   // "peer:kind@version", or "identity" for the empty mapping.
