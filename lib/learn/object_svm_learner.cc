@@ -274,7 +274,9 @@ Result<MergeReport> ObjectSvmLearner::Merge(const core::Model& peer, const core:
   RMX_ASSIGN_OR_RETURN(DecodedObjectSvm decoded, DecodedPeer(peer, mapping));
   if (inputs_.empty())
     return Status::FailedPrecondition("object-svm learner '" + ctx_.name + "' has no feature space yet");
-  RMX_ASSIGN_OR_RETURN(Translation t, MakeTranslation(decoded.inputs, inputs_, mapping));
+  core::Mapping used = mapping;
+  if (!options_.use_value_map) used.values = core::ValueMap();
+  RMX_ASSIGN_OR_RETURN(Translation t, MakeTranslation(decoded.inputs, inputs_, used));
   const State& theirs = decoded.state;
   const long d = long(inputs_.size());
   MergePlan plan;
@@ -354,7 +356,9 @@ KindInfo ObjectSvmLearnerKind() {
       {"kernel", core::OptionType::kString, std::string("rbf"),
        "SVM kernel: rbf, exp(-gamma |x-y|^2), or linear, x.y (missing values imputed per class in training)",
        -1e300, 1e300, {"rbf", "linear"}},
-      {"c", core::OptionType::kNumber, 10.0, "soft-margin cost C of the SVMs", 1e-6, 1e6, {}},
+      {"c", core::OptionType::kNumber, 1.0,
+       "soft-margin cost C of the SVMs (a softer margin keeps more support vectors, which carry a class to a peer)",
+       1e-6, 1e6, {}},
       {"gamma", core::OptionType::kNumber, 0.0,
        "RBF width gamma; 0 = chosen by cross-validation around the median heuristic", 0, 1e6, {}},
       {"membership_temperature", core::OptionType::kNumber, 8.0,
@@ -363,6 +367,9 @@ KindInfo ObjectSvmLearnerKind() {
       {"merge_mode", core::OptionType::kString, std::string("transfer+learn"),
        "transfer: use a peer's translated classifiers as they are; transfer+learn: train on its translated "
        "support vectors beside the own instances", -1e300, 1e300, {"transfer", "transfer+learn"}},
+      {"value_map", core::OptionType::kBool, true,
+       "carry a peer's values through the agreed mapping's value map (learned from shared observations) "
+       "instead of copying them", -1e300, 1e300, {}},
       {"guard_margin", core::OptionType::kNumber, 0.02,
        "a merge (or, at training, a basis other than own+transferred) must not cost more held-out accuracy "
        "than this", 0, 1, {}},
@@ -380,6 +387,7 @@ KindInfo ObjectSvmLearnerKind() {
     // Memberships come from other learners (inputs_from); a learner with a sensor domain reads raw values.
     so.temperature = ctx.domain.empty() ? o.GetNumber("membership_temperature") : 0.0;
     so.merge_mode = o.GetString("merge_mode") == "transfer" ? SvmMergeMode::kTransfer : SvmMergeMode::kTransferAndLearn;
+    so.use_value_map = o.GetBool("value_map");
     so.guard_margin = o.GetNumber("guard_margin");
     so.guard_holdout = o.GetNumber("guard_holdout");
     so.guard_min_instances = int(o.GetInt("guard_min_instances"));

@@ -21,10 +21,10 @@ struct KindInfo;  // learn/registry.h
 
 inline constexpr std::string_view kObjectSvmKind = "object-svm";
 
-// The kind's registry entry. Options: "kernel" (rbf | linear, default rbf), "c" (default 10),
+// The kind's registry entry. Options: "kernel" (rbf | linear, default rbf), "c" (default 1),
 // "gamma" (default 0 = chosen from the data), "membership_temperature" (default 8; used when the
 // learner reads other learners' memberships, i.e. has no sensor domain of its own), "merge_mode"
-// (transfer | transfer+learn, default transfer+learn), "guard_margin" (default 0.02),
+// (transfer | transfer+learn, default transfer+learn), "value_map" (default true), "guard_margin" (default 0.02),
 // "guard_holdout" (default 0.3), "guard_min_instances" (default 5). See ObjectSvmLearner.
 KindInfo ObjectSvmLearnerKind();
 
@@ -32,9 +32,10 @@ enum class SvmMergeMode { kTransfer, kTransferAndLearn };
 
 struct ObjectSvmOptions {
   SvmKernel kernel = SvmKernel::kRbf;
-  double c = 10;            // C of the C-SVC
+  double c = 1;             // C of the C-SVC (libsvm's default; see the header)
   double gamma = 0;         // RBF γ; 0 = chosen from the data (below). Unused by the linear kernel
   double temperature = 0;   // the kernel reads inputs through MembershipTransform(·, T); 0 = raw
+  bool use_value_map = true;  // carry translated values through the mapping's value map, if it has one
   SvmMergeMode merge_mode = SvmMergeMode::kTransferAndLearn;
   double guard_margin = 0.02;   // largest accuracy drop on held-out own instances a choice may cost
   double guard_holdout = 0.3;   // fraction of each class's own instances the guard holds out
@@ -50,6 +51,11 @@ struct ObjectSvmOptions {
 // learner over memberships: exp(−d²/2) becomes exp(−d²/(2T)), so a property far from an instance
 // still says how far; T = 0, raw features as they are). Prediction: the class of the largest f_c.
 // OpenCV's cv::ml::SVM (C_SVC) trains (svm_fit.h); decision values are computed here.
+//
+// C defaults to 1 (libsvm's default) rather than a harder margin: a softer margin keeps more of a
+// class's instances as support vectors, and those are what a peer receives and, in
+// "transfer+learn", trains on (docs/results/kira.md, ablation: C = 10 sent 35-40 % fewer support
+// vectors and lost 8-12 points of transfer at no own instance, for 1-3 points of own accuracy).
 //
 // γ: the "gamma" option, or when it is 0, γ₀ × {0.5, 1, 2, 4, 8} (γ₀ from the median heuristic)
 // chosen by 3-fold cross-validation on the training instances when there are at least 3 per class
@@ -124,7 +130,9 @@ class ObjectSvmLearner : public Learner {
   // Translates the peer's classifiers into the own feature space through mapping.pairs (peer name →
   // own name; an identity mapping pairs equal names): a peer feature without a pair is dropped, an
   // own feature the peer has no value for is missing in every translated support vector, and the
-  // peer's kernel, γ and temperature are kept. Then, by option "merge_mode":
+  // peer's kernel, γ and temperature are kept. When the mapping has a value map (core::ValueMap,
+  // fitted from shared observations) and "value_map" is on, paired values are carried through it
+  // instead of copied. Then, by option "merge_mode":
   //  - "transfer" (Kira 2010 §4.3 "Transfer"): the translated classifiers are used as they are; they
   //    replace the classifiers of classes the learner already has, and its classes the peer does
   //    not know are kept.

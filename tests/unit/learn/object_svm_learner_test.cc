@@ -664,8 +664,11 @@ TEST(ObjectSvmLearner, GuardRefusesAPeerTrainedOnScrambledLabelsAndLeavesTheLear
 
 TEST(ObjectSvmLearner, GuardAcceptsATransferAndLearnMergeThatDoesNotHurt) {
   // A peer that names every class after the next one, merged beside 12 correct own instances per
-  // class: its few border support vectors do not change the held-out accuracy, so it is accepted.
-  ObjectSvmLearner peer = Make(kF);
+  // class: the few border support vectors of its hard margin (C = 10) do not change the held-out
+  // accuracy, so it is accepted.
+  ObjectSvmOptions hard;
+  hard.c = 10;
+  ObjectSvmLearner peer = Make(kF, hard);
   ASSERT_TRUE(peer.Train(Permuted(Clusters(kF, kAbc, 30, 0.08, 2))).ok());
   ObjectSvmLearner me = Make(kF);
   ASSERT_TRUE(me.Train(Clusters(kF, kAbc, 12, 0.08, 1)).ok());
@@ -968,9 +971,9 @@ TEST(ObjectSvmLearner, TrainingLeavesOutTransferredInstancesThatHurtAndKeepsThos
 // ---- value maps (core::ValueMap, fitted by lib/transfer/value_map.h) ----
 
 TEST(ObjectSvmLearner, AValueMapCarriesThePeersSupportVectorsIntoTheOwnValues) {
-  // The receiver sees every class's memberships shifted: u_own = 0.6 u_peer + 0.35 in u = s^(1/8).
+  // The receiver sees every class's memberships turned round: u_own = 1.2 - 0.4 u_peer in u = s^(1/8).
   const Rows protos = {{"A", {.9, .2}}, {"B", {.2, .6}}, {"C", {.5, .95}}};
-  const auto shift = [](double s) { return std::pow(0.6 * std::pow(s, 1.0 / 8) + 0.35, 8); };
+  const auto shift = [](double s) { return std::pow(1.2 - 0.4 * std::pow(s, 1.0 / 8), 8); };
   Rows own_protos;
   for (const auto& [l, c] : protos) own_protos.push_back({l, {shift(c[0]), shift(c[1])}});
   ObjectSvmOptions o = Mode(SvmMergeMode::kTransferAndLearn);
@@ -991,10 +994,15 @@ TEST(ObjectSvmLearner, AValueMapCarriesThePeersSupportVectorsIntoTheOwnValues) {
   m.values.peer = {"p", "q"};
   m.values.own = {"x", "y"};
   m.values.weights.resize(2, 3);
-  m.values.weights << 0.6, 0, 0.35,  //
-      0, 0.6, 0.35;
+  m.values.weights << -0.4, 0, 1.2,  //
+      0, -0.4, 1.2;
   ObjectSvmLearner carried = Make({"x", "y"}, o);
   ASSERT_TRUE(carried.Merge(PeerModel(peer), m).ok());
+  ObjectSvmOptions ignoring = o;
+  ignoring.use_value_map = false;  // option "value_map": false copies values as they are
+  ObjectSvmLearner copied = Make({"x", "y"}, ignoring);
+  ASSERT_TRUE(copied.Merge(PeerModel(peer), m).ok());
+  EXPECT_EQ(accuracy(copied), accuracy(plain));
   EXPECT_GE(accuracy(carried), 0.95);
   EXPECT_LT(accuracy(plain), accuracy(carried));
   // A value map naming an own feature the learner lacks is refused.
@@ -1012,7 +1020,7 @@ TEST(ObjectSvmLearner, IsRegisteredWithItsOptions) {
   std::vector<std::string> names;
   for (const auto& o : k->options) names.push_back(o.name);
   EXPECT_EQ(names, (std::vector<std::string>{"kernel", "c", "gamma", "membership_temperature", "merge_mode",
-                                             "guard_margin", "guard_holdout", "guard_min_instances"}));
+                                             "value_map", "guard_margin", "guard_holdout", "guard_min_instances"}));
   LearnerContext ctx;
   ctx.inputs = kF;
   EXPECT_TRUE(IsError(registry.Create("object-svm", ctx, {{"kernel", std::string("poly")}}), Code::kInvalidArgument,
