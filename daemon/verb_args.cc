@@ -44,9 +44,20 @@ Json MappingJson(const core::Mapping& m) {
   }
   Json scalars = Json::object();
   for (const auto& [k, v] : m.scalars) scalars[k] = v;
-  return {{"peer", m.peer}, {"kind", m.kind}, {"version", m.version}, {"pairs", m.pairs}, {"scalars", scalars},
-          {"samples", m.samples},
-          {"evidence", {{"rows", m.evidence_rows}, {"cols", m.evidence_cols}, {"matrix", matrix}}}};
+  Json out = {{"peer", m.peer}, {"kind", m.kind}, {"version", m.version}, {"pairs", m.pairs}, {"scalars", scalars},
+              {"samples", m.samples},
+              {"evidence", {{"rows", m.evidence_rows}, {"cols", m.evidence_cols}, {"matrix", matrix}}}};
+  if (!m.values.empty()) {
+    Json weights = Json::array();
+    for (long i = 0; i < m.values.weights.rows(); i++) {
+      Json row = Json::array();
+      for (long j = 0; j < m.values.weights.cols(); j++) row.push_back(m.values.weights(i, j));
+      weights.push_back(row);
+    }
+    out["values"] = {{"space", m.values.space}, {"temperature", m.values.temperature}, {"peer", m.values.peer},
+                     {"own", m.values.own}, {"weights", weights}};
+  }
+  return out;
 }
 
 }  // namespace rmx::daemon

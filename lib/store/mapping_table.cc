@@ -13,12 +13,31 @@ core::Bytes EncodeMapping(const core::Mapping& m) {
   core::Json pairs = core::Json::object(), scalars = core::Json::object();
   for (const auto& [k, v] : m.pairs) pairs[k] = v;
   for (const auto& [k, v] : m.scalars) scalars[k] = v;
-  return core::ToCbor({{"pairs", pairs},
-                       {"scalars", scalars},
-                       {"evidence", core::BinaryMatrix(m.evidence)},
-                       {"evidence_rows", m.evidence_rows},
-                       {"evidence_cols", m.evidence_cols},
-                       {"samples", m.samples}});
+  core::Json body = {{"pairs", pairs},
+                     {"scalars", scalars},
+                     {"evidence", core::BinaryMatrix(m.evidence)},
+                     {"evidence_rows", m.evidence_rows},
+                     {"evidence_cols", m.evidence_cols},
+                     {"samples", m.samples}};
+  if (!m.values.empty())
+    body["values"] = {{"space", m.values.space}, {"temperature", m.values.temperature}, {"peer", m.values.peer},
+                      {"own", m.values.own}, {"weights", core::BinaryMatrix(m.values.weights)}};
+  return core::ToCbor(body);
+}
+
+// The value map of a stored mapping (optional: mappings stored before value maps have none).
+Status DecodeValues(const core::Json& body, core::ValueMap* v) {
+  if (!body.contains("values")) return Status::Ok();
+  const core::Json& j = body["values"];
+  RMX_ASSIGN_OR_RETURN(v->space, core::StringField(j, "space"));
+  RMX_ASSIGN_OR_RETURN(v->temperature, core::NumberField(j, "temperature"));
+  RMX_ASSIGN_OR_RETURN(v->peer, core::StringsField(j, "peer"));
+  RMX_ASSIGN_OR_RETURN(v->own, core::StringsField(j, "own"));
+  RMX_ASSIGN_OR_RETURN(const core::Json* w, core::Field(j, "weights"));
+  RMX_ASSIGN_OR_RETURN(v->weights, core::ReadMatrix(*w, "value map weights", long(v->own.size()), long(v->peer.size()) + 1));
+  if (v->space.empty() || !(v->temperature > 0) || !v->weights.allFinite())
+    return Status::Corrupt("value map is inconsistent");
+  return Status::Ok();
 }
 
 Result<core::Mapping> DecodeMapping(const Stmt& st) {
@@ -57,6 +76,7 @@ Result<core::Mapping> DecodeMapping(const Stmt& st) {
   m.evidence_rows = std::move(rows).value();
   m.evidence_cols = std::move(cols).value();
   m.samples = uint64_t(*samples);
+  if (Status v = DecodeValues(*body, &m.values); !v.ok()) return fail(v);
   return m;
 }
 

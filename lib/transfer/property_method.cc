@@ -4,6 +4,7 @@
 #include <map>
 
 #include "core/cbor.h"
+#include "transfer/value_map.h"
 
 namespace rmx::transfer {
 namespace {
@@ -35,6 +36,14 @@ core::Bytes Body(const Pairs& proposer_to_responder, const std::string& reason, 
   return core::ToCbor(body);
 }
 
+// How the paired values correspond on the two robots (value_map.h), fitted by each side from its own
+// copy of the evidence when it stores the mapping: it never crosses the wire. Too few complete shared
+// observations leave the mapping without one (values copied as they are).
+core::ValueMap FittedValueMap(const Pairs& peer_to_own, const PairedMemberships& e) {
+  auto fit = FitValueMap(e, peer_to_own);
+  return fit.ok() ? std::move(fit).value() : core::ValueMap();
+}
+
 // What we store: `peer_to_own` pairs resting on our evidence.
 core::Mapping Stored(const NegotiationContext& ctx, Pairs peer_to_own, const PropertyMapping& m,
                      const PairedMemberships& e) {
@@ -47,6 +56,7 @@ core::Mapping Stored(const NegotiationContext& ctx, Pairs peer_to_own, const Pro
   out.samples = uint64_t(m.samples);
   out.evidence_rows = e.own_names;
   out.evidence_cols = e.peer_names;
+  out.values = FittedValueMap(out.pairs, e);
   return out;
 }
 
@@ -156,7 +166,7 @@ Answer PropertyMethod::Judge(const NegotiationContext& ctx, const core::Bytes& p
   return {Answer::Verdict::kCounter, {Stored(ctx, both, mine->mapping, e), Body(both, why, nullptr)}, why};
 }
 
-Result<Offer> PropertyMethod::AcceptCounter(const NegotiationContext&, const Offer& ours,
+Result<Offer> PropertyMethod::AcceptCounter(const NegotiationContext& ctx, const Offer& ours,
                                             const core::Bytes& counter) const {
   auto j = core::FromCbor(counter);
   Pairs pairs;  // ours -> theirs
@@ -173,6 +183,9 @@ Result<Offer> PropertyMethod::AcceptCounter(const NegotiationContext&, const Off
   Offer accepted = ours;
   accepted.mapping.pairs = Reverse(pairs);
   accepted.body = Body(pairs, "", nullptr);
+  // Fewer pairs than we proposed: the value map is fitted again, for these.
+  auto paired = Paired(ctx, 0);
+  accepted.mapping.values = paired.ok() ? FittedValueMap(accepted.mapping.pairs, *paired) : core::ValueMap();
   return accepted;
 }
 

@@ -807,6 +807,36 @@ TEST_F(StoreTest, PutPeerUpsertsAndKeepsFirstSeen) {
   EXPECT_EQ(b.announce_body, core::Bytes{0xa0});
 }
 
+TEST_F(StoreTest, AMappingsValueMapRoundTrips) {
+  core::Mapping m;
+  m.peer = "robot-b";
+  m.kind = "object-svm";
+  m.version = 1;
+  m.pairs = {{"color:rot", "color:red"}};
+  m.values.space = "membership^(1/T)";
+  m.values.temperature = 8;
+  m.values.peer = {"color:rot"};
+  m.values.own = {"color:red"};
+  m.values.weights.resize(1, 2);
+  m.values.weights << 0.9, 0.05;
+  auto store = OpenOrDie(Path());
+  ASSERT_TRUE(store);
+  ASSERT_TRUE(store->PutMapping(m).ok());
+  auto back = store->LatestMapping("robot-b", "object-svm");
+  ASSERT_TRUE(back.ok()) << back.status().ToString();
+  EXPECT_EQ(back->values.space, m.values.space);
+  EXPECT_EQ(back->values.temperature, 8);
+  EXPECT_EQ(back->values.peer, m.values.peer);
+  EXPECT_EQ(back->values.own, m.values.own);
+  EXPECT_EQ(back->values.weights, m.values.weights);
+  // A mapping without one stays without one.
+  core::Mapping plain = m;
+  plain.version = 2;
+  plain.values = core::ValueMap();
+  ASSERT_TRUE(store->PutMapping(plain).ok());
+  EXPECT_TRUE(store->LatestMapping("robot-b", "object-svm")->values.empty());
+}
+
 TEST_F(StoreTest, MappingsRoundTripWithMatrixEvidence) {
   core::Mapping m;
   m.peer = "robot-b";
