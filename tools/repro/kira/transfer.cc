@@ -14,10 +14,12 @@ const std::vector<std::string>& MainLearners() {
   return l;
 }
 
-// objects-transfer-learn without the mapping's value map, and both robots at C = 10 (the previous
-// default: a harder margin, fewer support vectors sent).
+// objects-transfer-learn without the mapping's value map; both robots at C = 10 (the previous
+// default: a harder margin, fewer support vectors sent); and own learning and transfer + learning
+// reading memberships as they are (temperature 1, the paper's s(i,p)) instead of s^(1/8).
 const std::vector<std::string>& AblationLearners() {
-  static const std::vector<std::string> l = {"objects-transfer-learn-novm", "objects-transfer-learn-c10"};
+  static const std::vector<std::string> l = {"objects-transfer-learn-novm", "objects-transfer-learn-c10",
+                                             "objects-own-t1", "objects-transfer-learn-t1"};
   return l;
 }
 
@@ -46,6 +48,9 @@ Json ReceiverLearners(const Robot& r, const Robot& s, bool ablations) {
     l.push_back(ObjectLearner("objects-transfer-learn-novm", r, false, "transfer+learn", from, {{"value_map", false}}));
     l.push_back(ObjectLearner("objects-transfer-learn-c10", r, false, "transfer+learn", Json{s.id + "/objects-c10"},
                               {{"c", 10}}));
+    l.push_back(ObjectLearner("objects-own-t1", r, false, "transfer", none, {{"membership_temperature", 1}}));
+    l.push_back(ObjectLearner("objects-transfer-learn-t1", r, false, "transfer+learn", from,
+                              {{"membership_temperature", 1}}));
   }
   return l;
 }
