@@ -169,6 +169,22 @@ Result<PropertyRegion> FitProperty(const std::string& name, const MatrixXd& x, i
   return region;
 }
 
+// t − round(t): a difference of two angles in turns, the short way round, in [−½, ½).
+double Wrap(double t) { return t - std::round(t); }
+
+// x with its circular columns unwrapped around their circular mean (so that a property that
+// straddles 0 = 1 is one cloud), ready for the Gaussian fits above.
+MatrixXd Unwrapped(MatrixXd x, const std::vector<bool>& circular) {
+  for (long c = 0; c < x.cols(); c++) {
+    if (!circular[size_t(c)]) continue;
+    double sn = 0, cs = 0;
+    for (long i = 0; i < x.rows(); i++) sn += std::sin(2 * M_PI * x(i, c)), cs += std::cos(2 * M_PI * x(i, c));
+    const double mean = std::atan2(sn, cs) / (2 * M_PI);
+    for (long i = 0; i < x.rows(); i++) x(i, c) = mean + Wrap(x(i, c) - mean);
+  }
+  return x;
+}
+
 // Kira 2010, §3.1: s(x,p) = exp(-½ d²), d the Mahalanobis distance to the nearest component of p.
 double MembershipOf(double squared_distance) {
   return std::max(std::exp(-0.5 * squared_distance), PropertyLearner::kMinMembership);
@@ -176,6 +192,7 @@ double MembershipOf(double squared_distance) {
 
 struct Decoded {
   std::vector<std::string> inputs;
+  std::vector<bool> circular;  // per input
   std::vector<PropertyRegion> regions;
 };
 
@@ -221,6 +238,15 @@ Result<Decoded> DecodePayload(const core::Bytes& payload, bool keep_regions) {
   for (size_t i = 0; i < d.inputs.size(); i++)
     if (d.inputs[i].empty() || std::count(d.inputs.begin(), d.inputs.end(), d.inputs[i]) > 1)
       return Status::Corrupt("inputs must be distinct, non-empty names");
+  d.circular.assign(d.inputs.size(), false);
+  if (j.contains("circular")) {  // schema 2
+    RMX_ASSIGN_OR_RETURN(std::vector<std::string> circular, core::StringsField(j, "circular"));
+    for (const auto& c : circular) {
+      const auto it = std::find(d.inputs.begin(), d.inputs.end(), c);
+      if (it == d.inputs.end()) return Status::Corrupt("circular dimension '" + c + "' is not an input");
+      d.circular[size_t(it - d.inputs.begin())] = true;
+    }
+  }
   RMX_ASSIGN_OR_RETURN(int64_t components, core::IntField(j, "components"));
   if (components < 1 || components > PropertyLearner::kMaxComponents)
     return Status::Corrupt("components " + std::to_string(components) + " is out of range");
@@ -283,6 +309,14 @@ Status PropertyLearner::Train(const core::Dataset& batch) {
   if (labels.empty())
     return Status::InvalidArgument("no usable training row (" + std::to_string(skipped) + " unlabelled or with NaN)");
 
+  std::vector<bool> circular(inputs.size(), false);
+  for (const auto& c : options_.circular) {
+    const auto it = std::find(inputs.begin(), inputs.end(), c);
+    if (it == inputs.end())
+      return Status::InvalidArgument("circular dimension '" + c + "' is not one of the inputs " + JoinNames(inputs));
+    circular[size_t(it - inputs.begin())] = true;
+  }
+
   // Fit everything before touching the learner, so that a failure leaves it unchanged.
   std::vector<std::string> names = names_;
   std::vector<PropertyRegion> regions = regions_;
@@ -290,7 +324,7 @@ Status PropertyLearner::Train(const core::Dataset& batch) {
     MatrixXd x(long(rows[c].size()), batch.x.cols());
     for (size_t i = 0; i < rows[c].size(); i++) x.row(long(i)) = batch.x.row(rows[c][i]);
     RMX_ASSIGN_OR_RETURN(PropertyRegion region,
-                         FitProperty(labels[c], x, options_.components, options_.regularization));
+                         FitProperty(labels[c], Unwrapped(x, circular), options_.components, options_.regularization));
     const size_t at = size_t(std::find(names.begin(), names.end(), labels[c]) - names.begin());
     if (at == names.size()) {
       names.push_back(labels[c]);
@@ -300,6 +334,7 @@ Status PropertyLearner::Train(const core::Dataset& batch) {
     }
   }
   inputs_ = inputs;
+  circular_ = std::move(circular);
   names_ = std::move(names);
   regions_ = std::move(regions);
   train_calls_++;
@@ -321,7 +356,12 @@ std::vector<double> PropertyLearner::SquaredDistances(const VectorXd& x) const {
   out.reserve(regions_.size());
   for (const auto& r : regions_) {
     double best = INFINITY;
-    for (const auto& c : r.components) best = std::min(best, c.llt.matrixL().solve(x - c.mean).squaredNorm());
+    for (const auto& c : r.components) {
+      VectorXd diff = x - c.mean;
+      for (long k = 0; k < diff.size(); k++)
+        if (circular_[size_t(k)]) diff[k] = Wrap(diff[k]);
+      best = std::min(best, c.llt.matrixL().solve(diff).squaredNorm());
+    }
     out.push_back(best);
   }
   return out;
@@ -373,7 +413,11 @@ Result<core::Model> PropertyLearner::Snapshot() const {
                           {"means", core::BinaryMatrix(means)},
                           {"covariances", std::move(covariances)}});
   }
-  const core::Json payload = {{"inputs", inputs_}, {"components", max_components}, {"properties", properties}};
+  std::vector<std::string> circular;
+  for (size_t k = 0; k < inputs_.size(); k++)
+    if (circular_[k]) circular.push_back(inputs_[k]);
+  const core::Json payload = {{"inputs", inputs_}, {"components", max_components}, {"properties", properties},
+                              {"circular", circular}};
   core::Model m;
   m.kind = std::string(kPropertyKind);
   m.schema = kPropertySchema;
@@ -389,6 +433,7 @@ Status PropertyLearner::Restore(const core::Model& model) {
     return Status::InvalidArgument("property model's feature space " + JoinNames(decoded.inputs) +
                                    " does not match this learner's inputs " + JoinNames(ctx_.inputs));
   inputs_ = std::move(decoded.inputs);
+  circular_ = std::move(decoded.circular);
   regions_ = std::move(decoded.regions);
   names_.clear();
   for (const auto& r : regions_) names_.push_back(r.name);
@@ -420,11 +465,23 @@ KindInfo PropertyLearnerKind() {
        double(PropertyLearner::kMaxComponents), {}},
       {"regularization", core::OptionType::kNumber, 1e-3,
        "ridge added to each covariance, as a fraction of its mean variance", 0, 1, {}},
+      {"circular", core::OptionType::kString, std::string(""),
+       "dimensions that are angles in turns, comma-separated (e.g. h of color.hsv): differences are taken the short "
+       "way round", -1e300, 1e300, {}},
   };
   // clang-format on
   k.create = [](const LearnerContext& ctx, const core::Options& o) -> std::unique_ptr<Learner> {
-    return std::make_unique<PropertyLearner>(
-        ctx, PropertyLearnerOptions{int(o.GetInt("components")), o.GetNumber("regularization")});
+    PropertyLearnerOptions po{int(o.GetInt("components")), o.GetNumber("regularization"), {}};
+    std::string list = o.GetString("circular");
+    for (size_t start = 0; start <= list.size();) {
+      const size_t comma = std::min(list.find(',', start), list.size());
+      std::string name = list.substr(start, comma - start);
+      name.erase(0, name.find_first_not_of(' '));
+      name.erase(name.find_last_not_of(' ') + 1);
+      if (!name.empty()) po.circular.push_back(name);
+      start = comma + 1;
+    }
+    return std::make_unique<PropertyLearner>(ctx, po);
   };
   // Restore's checks, region by region, keeping none: a received 128 MB model is validated in the
   // memory of one property instead of three copies of the model (docs/performance.md, run 8).

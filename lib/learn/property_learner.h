@@ -16,15 +16,17 @@ struct KindInfo;        // learn/registry.h
 struct PropertyRegion;  // one property's fitted Gaussians; defined in property_learner.cc
 
 inline constexpr std::string_view kPropertyKind = "property";
-inline constexpr uint32_t kPropertySchema = 1;
+inline constexpr uint32_t kPropertySchema = 2;  // 2: circular dimensions (schema 1 models have none)
 
-// The kind's registry entry: options "components" (int, 1..8, default 1) and "regularization"
-// (number, 0..1, default 1e-3).
+// The kind's registry entry: options "components" (int, 1..8, default 1), "regularization"
+// (number, 0..1, default 1e-3) and "circular" (dimension names, comma-separated; default none).
 KindInfo PropertyLearnerKind();
 
 struct PropertyLearnerOptions {
   int components = 1;            // Gaussians per property; 1 keeps regions convex as in the paper
   double regularization = 1e-3;  // λ below
+  // Dimensions that are angles in fractions of a turn (HSV's hue: 0 and 1 are the same red).
+  std::vector<std::string> circular;
 };
 
 // Membership of x in property p, a Gaussian distance in (0, 1] that is 1 at a component's mean
@@ -36,6 +38,12 @@ struct PropertyLearnerOptions {
 // w_k of eq. (1) are fitted and stored but, as the paper measures distance to the *nearest* cluster,
 // do not enter s). Far from every component s is clamped to kMinMembership rather than underflowing
 // to 0, so it stays in (0, 1] and eq. (2), which divides by a membership, stays finite.
+//
+// Circular dimensions (option "circular", e.g. "h" of color.hsv) are angles in [0, 1) turns: a
+// property is fitted on its instances unwrapped around their circular mean, and a difference from a
+// component's mean is taken the short way round the circle (into [−½, ½)), the usual approximation of
+// a wrapped normal when a property spans well under half a turn. A red with hues 0.98 and 0.02 is
+// then one Gaussian, not two halves at the ends of [0, 1).
 //
 // Every fitted covariance is regularised, so a degenerate training set (one instance, collinear
 // points, zero variance) still gives a positive-definite model:
@@ -65,7 +73,8 @@ class PropertyLearner : public Learner {
 
   // Fits every property (label) present in the batch and replaces its Gaussians; properties absent
   // from the batch are kept. Unlabelled rows and rows with a NaN or infinite value are skipped
-  // (counted in the "skipped_rows" figure). kInvalidArgument when the batch is malformed, its
+  // (counted in the "skipped_rows" figure). kInvalidArgument when the batch is malformed, a circular
+  // dimension is not one of its features, its
   // features differ from the inputs, or no row is usable; the learner is then unchanged.
   Status Train(const core::Dataset& batch) override;
 
@@ -107,6 +116,7 @@ class PropertyLearner : public Learner {
   LearnerContext ctx_;
   PropertyLearnerOptions options_;
   std::vector<std::string> inputs_;
+  std::vector<bool> circular_;      // per input: an angle in turns (options_.circular, resolved)
   std::vector<std::string> names_;  // parallel to regions_
   std::vector<PropertyRegion> regions_;
   core::Provenance provenance_;  // of the restored model, carried into snapshots

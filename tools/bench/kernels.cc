@@ -89,7 +89,7 @@ Status Memberships(const BenchOptions& o) {
   const int d = 3;
   const long queries = o.smoke ? 2000 : 20000;
   for (int props : o.smoke ? std::vector<int>{4} : std::vector<int>{2, 8, 32, 128}) {
-    learn::PropertyLearner pl({"bench", "color", "color.rgb", Names("x", d), 1}, {1, 1e-3});
+    learn::PropertyLearner pl({"bench", "color", "color.rgb", Names("x", d), 1}, {1, 1e-3, {}});
     RMX_RETURN_IF_ERROR(pl.Train(Clusters(props * 40L, d, props, 0.2, 3)));
     RMX_ASSIGN_OR_RETURN(core::Model snap, pl.Snapshot());
     PlainGaussians plain;

@@ -38,7 +38,7 @@ PropertyLearner Make(std::vector<std::string> inputs, PropertyLearnerOptions opt
   return PropertyLearner(ctx, options);
 }
 
-PropertyLearnerOptions NoRidge() { return {1, 0.0}; }
+PropertyLearnerOptions NoRidge() { return {1, 0.0, {}}; }
 
 double S(const PropertyLearner& l, std::vector<double> x, size_t property = 0) {
   auto s = l.Memberships(Eigen::Map<VectorXd>(x.data(), long(x.size())));
@@ -101,7 +101,7 @@ TEST(PropertyLearner, CorrelatedMembershipUsesTheFullCovariance) {
 }
 
 TEST(PropertyLearner, SnapshotStoresTheRegularisedCovariance) {
-  PropertyLearner l = Make({"a", "b"}, {1, 0.1});
+  PropertyLearner l = Make({"a", "b"}, {1, 0.1, {}});
   ASSERT_TRUE(l.Train(Labelled({"a", "b"}, {{"p", {3, 3}}, {"p", {3, 1}}, {"p", {-1, 3}}, {"p", {-1, 1}}})).ok());
   const core::Json j = *core::FromCbor(l.Snapshot()->payload);
   const MatrixXd cov = *core::ReadMatrix(j["properties"][0]["covariances"][0], "cov", 2, 2);
@@ -129,7 +129,7 @@ TEST(PropertyLearner, DegenerateTrainingSetsStillGiveValidMemberships) {
   for (int components : {1, 4}) {
     for (const auto& [what, data] : cases) {
       SCOPED_TRACE(what + ", components " + std::to_string(components));
-      PropertyLearner l = Make({"r", "g", "b"}, {components, 1e-3});
+      PropertyLearner l = Make({"r", "g", "b"}, {components, 1e-3, {}});
       ASSERT_TRUE(l.Train(data).ok());
       for (const std::vector<double>& x : {std::vector<double>{.5, .5, .5}, {.2, .3, .4}, {.1, .2, .3}, {1, 0, 1}}) {
         const double s = S(l, x);
@@ -228,12 +228,12 @@ TEST(PropertyLearner, TrainReplacesThePropertiesInTheBatchAndKeepsTheOthers) {
 TEST(PropertyLearner, SnapshotRestoreRoundTripGivesIdenticalMemberships) {
   for (int components : {1, 2}) {
     SCOPED_TRACE(components);
-    PropertyLearner l = Make({"r", "g", "b"}, {components, 1e-3});
+    PropertyLearner l = Make({"r", "g", "b"}, {components, 1e-3, {}});
     ASSERT_TRUE(l.Train(RedAndBlue()).ok());
     auto snap = l.Snapshot();
     ASSERT_TRUE(snap.ok());
     EXPECT_EQ(snap->kind, "property");
-    EXPECT_EQ(snap->schema, 1u);
+    EXPECT_EQ(snap->schema, kPropertySchema);
     EXPECT_EQ(snap->feature_space, (std::vector<std::string>{"r", "g", "b"}));
 
     PropertyLearner copy = Make({});  // as the registry's scratch learner: no inputs
@@ -276,7 +276,7 @@ TEST(PropertyLearner, RestoreRefusesBadModelsAndLeavesTheLearnerUnchanged) {
       {"newer schema",
        [&] {
          core::Model m = good;
-         m.schema = 2;
+         m.schema = kPropertySchema + 1;
          return m;
        }(),
        Code::kUnsupported},
@@ -353,7 +353,7 @@ TEST(PropertyLearner, RestoreRefusesBadModelsAndLeavesTheLearnerUnchanged) {
     // A peer's property model is validated without building a learner: the same verdict, word for
     // word, as a scratch learner's Restore (which has no configured inputs to compare with). The
     // registry itself answers for another kind or a newer schema.
-    if (model.kind != "property" || model.schema > 1) continue;
+    if (model.kind != "property" || model.schema > kPropertySchema) continue;
     PropertyLearner scratch = Make({});
     const Status restored = scratch.Restore(model), validated = registry.Validate(model);
     EXPECT_EQ(validated.code(), restored.code()) << validated.ToString();
@@ -385,8 +385,8 @@ size_t ComponentsOf(const PropertyLearner& l, size_t property) {
 }
 
 TEST(PropertyLearner, MixtureFitsBothModesOfABimodalProperty) {
-  PropertyLearner single = Make({"x"}, {1, 1e-3});
-  PropertyLearner mixture = Make({"x"}, {2, 1e-3});
+  PropertyLearner single = Make({"x"}, {1, 1e-3, {}});
+  PropertyLearner mixture = Make({"x"}, {2, 1e-3, {}});
   ASSERT_TRUE(single.Train(Bimodal()).ok());
   ASSERT_TRUE(mixture.Train(Bimodal()).ok());
   EXPECT_EQ(ComponentsOf(mixture, 0), 2u);
@@ -398,13 +398,13 @@ TEST(PropertyLearner, MixtureFitsBothModesOfABimodalProperty) {
   EXPECT_LT(mixture.Memberships(VectorXd::Constant(1, 0.0))->at(0),
             single.Memberships(VectorXd::Constant(1, 0.0))->at(0));
 
-  PropertyLearner again = Make({"x"}, {2, 1e-3});
+  PropertyLearner again = Make({"x"}, {2, 1e-3, {}});
   ASSERT_TRUE(again.Train(Bimodal()).ok());
   EXPECT_EQ(again.Snapshot()->payload, mixture.Snapshot()->payload);  // EM is deterministic
 }
 
 TEST(PropertyLearner, MixtureFallsBackToFewerComponentsForFewInstances) {
-  PropertyLearner l = Make({"r", "g", "b"}, {8, 1e-3});
+  PropertyLearner l = Make({"r", "g", "b"}, {8, 1e-3, {}});
   ASSERT_TRUE(l.Train(RedAndBlue()).ok());  // 8 instances each: enough for one 3-D component only
   EXPECT_EQ(ComponentsOf(l, 0), 1u);
   EXPECT_EQ(l.Predict(Obs({.75, .12, .1}))->label, "red");
@@ -415,10 +415,11 @@ TEST(PropertyLearnerKind, RegistryCreatesItAndChecksItsOptions) {
   RegisterBuiltinKinds(registry);
   const KindInfo* info = registry.Find("property");
   ASSERT_NE(info, nullptr);
-  EXPECT_EQ(info->schema, 1u);
-  ASSERT_EQ(info->options.size(), 2u);
+  EXPECT_EQ(info->schema, kPropertySchema);
+  ASSERT_EQ(info->options.size(), 3u);
   EXPECT_EQ(info->options[0].name, "components");
   EXPECT_EQ(info->options[1].name, "regularization");
+  EXPECT_EQ(info->options[2].name, "circular");
 
   LearnerContext ctx;
   ctx.name = "colour";
@@ -447,6 +448,59 @@ TEST(PropertyLearnerKind, RegistryCreatesItAndChecksItsOptions) {
     EXPECT_EQ(r.status().code(), Code::kInvalidArgument);
     EXPECT_NE(r.status().message().find("'" + name + "'"), std::string::npos) << r.status().message();
   }
+}
+
+// Hue is an angle: a red whose instances sit at both ends of [0, 1) is one Gaussian around 0.
+TEST(PropertyLearner, ACircularDimensionIsFittedAndMeasuredTheShortWayRound) {
+  core::Dataset d;
+  d.features = {"h", "s"};
+  std::mt19937_64 rng(4);
+  std::normal_distribution<double> n(0, 0.02);
+  for (int i = 0; i < 60; i++) {
+    double h = n(rng);
+    if (h < 0) h += 1;  // 0.98 and 0.02 are both red
+    d.x.conservativeResize(d.x.rows() + 1, 2);
+    d.x.row(d.x.rows() - 1) << h, 0.8 + n(rng);
+    d.labels.push_back("red");
+  }
+  PropertyLearnerOptions o{1, 1e-3, {"h"}};
+  PropertyLearner circular = Make({"h", "s"}, o);
+  ASSERT_TRUE(circular.Train(d).ok());
+  PropertyLearner flat = Make({"h", "s"}, {1, 1e-3, {}});
+  ASSERT_TRUE(flat.Train(d).ok());
+  const auto m = [](const PropertyLearner& l, double h) { return (*l.Memberships((Eigen::VectorXd(2) << h, 0.8).finished()))[0]; };
+  // Wrapped: near 0 from either side is red; 0.5 (cyan) is not.
+  EXPECT_GT(m(circular, 0.99), 0.5);
+  EXPECT_GT(m(circular, 0.01), 0.5);
+  EXPECT_NEAR(m(circular, 0.99), m(circular, 0.01), 0.2);  // the sample mean is a little off 0
+  EXPECT_LT(m(circular, 0.5), 1e-6);
+  // Unwrapped, the same data is one wide cloud over the whole circle that calls 0.5 red too.
+  EXPECT_GT(m(flat, 0.5), m(circular, 0.5) * 1e6);
+  // The snapshot keeps it.
+  PropertyLearner copy = Make({});
+  ASSERT_TRUE(copy.Restore(*circular.Snapshot()).ok());
+  EXPECT_DOUBLE_EQ(m(copy, 0.99), m(circular, 0.99));
+  // A circular dimension the inputs lack is refused.
+  PropertyLearner bad = Make({"h", "s"}, {1, 1e-3, {"hue"}});
+  EXPECT_EQ(bad.Train(d).code(), Code::kInvalidArgument);
+}
+
+TEST(PropertyLearner, TheCircularOptionNamesDimensions) {
+  Registry registry;
+  RegisterBuiltinKinds(registry);
+  LearnerContext ctx;
+  ctx.inputs = {"h", "s", "v"};
+  auto l = registry.Create("property", ctx, {{"circular", std::string(" h ")}});
+  ASSERT_TRUE(l.ok()) << l.status().ToString();
+  core::Dataset d;
+  d.features = {"h", "s", "v"};
+  d.x.resize(4, 3);
+  d.x << 0.99, .5, .5, 0.01, .5, .5, 0.98, .6, .5, 0.02, .4, .5;
+  d.labels = {"red", "red", "red", "red"};
+  ASSERT_TRUE((*l)->Train(d).ok());
+  auto snap = (*l)->Snapshot();
+  ASSERT_TRUE(snap.ok());
+  EXPECT_EQ((*core::FromCbor(snap->payload))["circular"], core::Json::array({"h"}));
 }
 
 }  // namespace

@@ -5,6 +5,7 @@
 #include <CLI/CLI.hpp>
 #include <chrono>
 #include <cstdio>
+#include <algorithm>
 #include <filesystem>
 
 #include "common/progress.h"
@@ -44,6 +45,8 @@ int Run(int argc, char** argv) {
   app.add_option("--shared", o.shared_counts, "shared-instance counts for (a)")->check(CLI::Range(1, 2000));
   app.add_option("--own", o.ks, "own training instances per object for (b)")->check(CLI::Range(0, kMaxOwn));
   app.add_flag("--keep", o.keep, "keep the daemons' configs, stores and logs (in /tmp/repro-kira-PID)");
+  std::vector<std::string> only;
+  app.add_option("--only", only, "run only these conditions of (b): amigobot-rgb amigobot-hsv pioneer-rgb pioneer-hsv");
   CLI11_PARSE(app, argc, argv);
   std::sort(o.ks.begin(), o.ks.end());
   std::error_code ec;
@@ -57,9 +60,13 @@ int Run(int argc, char** argv) {
   pa.Finish();
   if (!a.ok()) return Fail(a.status());
 
+  std::vector<Condition> conditions;
+  for (const auto& c : Conditions())
+    if (only.empty() || std::find(only.begin(), only.end(), c.slug) != only.end()) conditions.push_back(c);
+  if (conditions.empty()) return Fail(Status::InvalidArgument("--only names no condition"));
   std::vector<ConditionResult> b;
-  tools::Progress pb("(b) run", int(Conditions().size()) * o.seeds_b);
-  for (const auto& c : Conditions()) {
+  tools::Progress pb("(b) run", int(conditions.size()) * o.seeds_b);
+  for (const auto& c : conditions) {
     b.push_back({c, {}, {}, {}, {}, {}});
     for (int seed = o.first_seed; seed < o.first_seed + o.seeds_b; seed++) {
       pb.Next(c.slug + ", seed " + std::to_string(seed));

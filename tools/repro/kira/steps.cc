@@ -11,10 +11,11 @@ Json RobotConfig(const Robot& r, const Json& object_learners, bool merge_auto) {
   Json domains = Json::object(), learners = Json::array();
   for (const auto& d : r.Domains()) {
     domains[d] = *sim::DomainDims(d);
-    // HSV's hue wraps (red lies at both ends): two components let a property hold both.
-    const int components = d == "color.hsv" ? 2 : 1;
-    learners.push_back({{"name", Robot::LearnerOf(d)}, {"kind", "property"}, {"domain", d},
-                        {"options", {{"components", components}}}});
+    // HSV's hue is an angle (red lies at both ends of [0, 1)): one Gaussian per property, the short
+    // way round the circle (Kira 2010 §3.1 uses one Gaussian to keep properties convex).
+    Json options = {{"components", 1}};
+    if (d == "color.hsv") options["circular"] = "h";
+    learners.push_back({{"name", Robot::LearnerOf(d)}, {"kind", "property"}, {"domain", d}, {"options", options}});
   }
   std::vector<std::string> raw = RawCameraNames();
   if (r.laser) raw.insert(raw.end(), RawLaserNames().begin(), RawLaserNames().end());
