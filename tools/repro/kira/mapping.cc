@@ -25,10 +25,13 @@ Result<MappingResult> RunMapping(const Options& o, const std::function<void(cons
       const core::Dataset p = Instances(ps, 0, per_object).Slice(0, n), r = Instances(rs, 0, per_object).Slice(0, n);
       auto mapping = ObserveAndNegotiate(*team, proposer, p, responder, r);
       if (!mapping.ok()) {
-        // A responder whose evidence supports no proposed pair rejects: nothing is mapped, and the
-        // report says how often. Anything else (no answer, missing evidence) is a failure.
-        if (mapping.status().message().find("reject") == std::string::npos) return mapping.status();
-        out.rejected[n]++;
+        // Nothing is agreed when the proposer's evidence selects no pair or the responder's supports
+        // none of the proposed ones: the report says how often. Anything else (no answer, missing
+        // evidence) is a failure.
+        const std::string& why = mapping.status().message();
+        if (why.find("select no property pair") != std::string::npos) out.none_selected[n]++;
+        else if (why.find("reject") != std::string::npos) out.rejected[n]++;
+        else return mapping.status();
         out.correct[n].push_back(0);
         out.mapped[n].push_back(0);
         continue;

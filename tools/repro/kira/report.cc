@@ -33,17 +33,20 @@ void MappingSection(std::ostream& md, Json& json, const Options& o, const Mappin
      << "10 of pioneer's 14 properties exist on amigobot. Both robots hold all of each other's memberships "
      << "before the negotiation starts. Mean ± sd over " << o.seeds_a << " seeds (" << o.first_seed << "–"
      << o.first_seed + o.seeds_a - 1 << "). Paper (Fig. 5): 8 of 10 mapped correctly with all instances.\n\n"
-     << "| shared instances | correct pairs | pairs mapped | rejected negotiations |\n|---|---|---|---|\n";
+     << "A negotiation that agrees nothing counts as 0 pairs: the proposer's evidence selected no pair, or the "
+     << "responder rejected every proposed one.\n\n"
+     << "| shared instances | correct pairs | pairs mapped | none selected | rejected |\n|---|---|---|---|---|\n";
   std::ofstream dat(o.out + "/kira-a.dat");
   for (int n : o.shared_counts) {
     const auto& c = a.correct.at(n);
     const auto& m = a.mapped.at(n);
     const int rejected = a.rejected.count(n) ? a.rejected.at(n) : 0;
+    const int none = a.none_selected.count(n) ? a.none_selected.at(n) : 0;
     md << "| " << n << " | " << std::fixed << std::setprecision(2) << Mean(c) << " ± " << Sd(c) << " | " << Mean(m)
-       << " ± " << Sd(m) << " | " << rejected << " |\n";
+       << " ± " << Sd(m) << " | " << none << " | " << rejected << " |\n";
     dat << n << " " << Mean(c) << " " << Sd(c) << " " << Mean(m) << "\n";
     json["mapping_vs_shared"].push_back(
-        {{"shared_instances", n}, {"correct_pairs", Figures(c)}, {"pairs_mapped", Figures(m)}, {"rejected", rejected}});
+        {{"shared_instances", n}, {"correct_pairs", Figures(c)}, {"pairs_mapped", Figures(m)}, {"none_selected", none}, {"rejected", rejected}});
   }
   md << "\n![mapped properties](kira-a.png)\n\n";
   std::ofstream gp(o.out + "/kira-a.gp");

@@ -132,7 +132,7 @@ struct ConditionResult {
 struct Options {
   std::string out = "docs/results";
   int seeds_a = 10, seeds_b = 5, first_seed = 1, domain = 160;
-  std::vector<int> shared_counts = {5, 10, 20, 40, 80, 160, 340};
+  std::vector<int> shared_counts = {10, 20, 40, 80, 160, 340};  // 10 = the negotiation's min_pairs
   std::vector<int> ks = {0, 1, 2, 5, 10};
   std::vector<double> sweep = {0, 0.3, 0.6};  // (c): view_change, paper direction, RGB
   int sweep_seeds = 3;
@@ -147,7 +147,8 @@ const std::vector<std::string>& AblationLearners();
 // (a): correct pairs and pairs mapped at each shared count, one value per seed; rejections counted.
 struct MappingResult {
   std::map<int, std::vector<double>> correct, mapped;
-  std::map<int, int> rejected;
+  std::map<int, int> rejected;       // the responder rejected the proposal
+  std::map<int, int> none_selected;  // the proposer's evidence selected no pair
 };
 Result<MappingResult> RunMapping(const Options& o, const std::function<void(const std::string&)>& progress);
 
