@@ -1,8 +1,8 @@
 set terminal pngcairo size 600,400
-set output '/work/main/docs/results/kira-a.png'
+set output 'docs/results/kira-a.png'
 set xlabel 'shared instances'
 set ylabel 'properties'
 set logscale x
 set yrange [0:11]
 set key bottom right
-plot '/work/main/docs/results/kira-a.dat' using 1:2:3 with yerrorlines title 'correct pairs (mean ± std)', '' using 1:4 with linespoints title 'pairs mapped', 8 title 'paper: 8 of 10' dt 2
+plot 'docs/results/kira-a.dat' using 1:2:3 with yerrorlines title 'correct pairs (mean ± sd)', '' using 1:4 with linespoints title 'pairs mapped', 8 title 'paper: 8 of 10' dt 2
