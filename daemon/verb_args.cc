@@ -1,5 +1,7 @@
 #include "verb_args.h"
 
+#include "core/utf8.h"
+
 namespace rmx::daemon {
 
 using core::Json;
@@ -8,6 +10,9 @@ Result<Json> Args(const core::Bytes& body) {
   if (body.empty()) return Json::object();
   auto j = core::FromCbor(body);
   if (!j.ok() || !j->is_object()) return Status::InvalidArgument("command arguments are not a CBOR object");
+  // Everything a verb takes may come back in a reply that rmxctl prints as JSON (labels, context ids,
+  // names): text that is not UTF-8 is refused here, for every verb, with its field named.
+  RMX_RETURN_IF_ERROR(core::CheckUtf8(*j, "command arguments"));
   return j;
 }
 

@@ -1,5 +1,7 @@
 #include "core/csv_dataset.h"
 
+#include "core/utf8.h"
+
 #include <algorithm>
 #include <cerrno>
 #include <cmath>
@@ -66,6 +68,8 @@ Result<CsvDataset> ParseCsvDataset(const std::string& text) {
     if (header[i] == "label") label_col = i;
     else if (header[i] == "context_id") ctx_col = i;
     else if (header[i].empty()) return Status::InvalidArgument("CSV header has an empty column name");
+    else if (!IsUtf8(header[i]))
+      return Status::InvalidArgument("CSV header: column " + std::to_string(i + 1) + "'s name is not valid UTF-8");
     else feature_cols.push_back(i), out.data.features.push_back(header[i]);
   }
   if (label_col < 0) return Status::InvalidArgument("CSV header has no 'label' column");
@@ -84,6 +88,11 @@ Result<CsvDataset> ParseCsvDataset(const std::string& text) {
     }
     if (cells[label_col].empty()) {
       out.errors.push_back({lineno, "empty label"});
+      continue;
+    }
+    if (!IsUtf8(cells[label_col]) || (ctx_col >= 0 && !IsUtf8(cells[ctx_col]))) {
+      out.errors.push_back({lineno, std::string(IsUtf8(cells[label_col]) ? "context_id" : "label") +
+                                        " is not valid UTF-8"});
       continue;
     }
     std::vector<double> row;

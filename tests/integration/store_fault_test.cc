@@ -74,5 +74,42 @@ TEST(StoreFault, AModelSentWholeAboveTheSampleLimitIsDroppedAsTooLargeAndASmallO
   EXPECT_EQ(Counter(kDomain, "robot-b", "models_dropped/too_large"), 1u);
 }
 
+// Repro 11: `ingest` stored labels that are not UTF-8; then `rmxctl --json eval` and `--json predict` aborted
+// (nlohmann type_error.316, exit 134). Now rmxctl skips such rows by line, the daemon refuses such text in
+// any command with its field named, and rmxctl's JSON output replaces what it cannot print.
+TEST(StoreFault, TextThatIsNotUtf8IsRefusedByLineOrFieldAndRmxctlNeverAbortsOnIt) {
+  const int kDomain = 143;
+  TempDir dir;
+  Json cfg = RobotConfig("robot-b", kDomain, dir.File("b.db"));
+  cfg.erase("sources");
+  auto b = StartRmxd(dir, cfg);
+  ASSERT_GE(WaitUntil([&] { return Ctl(kDomain, "robot-b", {"stats"}).rc == 0; }, 10), 0) << b->Log();
+  const std::string csv = Rows(dir);
+  {
+    std::ofstream out(csv, std::ios::app);
+    out << "0.3,0.5,0.5,\xe9t\xe9\n"      // line 32: a Latin-1 label
+        << "\xff,0.5,0.5,red\n";           // line 33: a cell that is no number, quoted in the skip reason
+  }
+  CmdResult ingest = Ctl(kDomain, "robot-b", {"ingest", "color", csv});
+  ASSERT_EQ(ingest.rc, 0) << ingest.err;  // 134 before: the skip reason's byte aborted the JSON dump
+  EXPECT_EQ(ingest.json["stored"], 30) << ingest.out;
+  ASSERT_EQ(ingest.json["skipped"].size(), 2u) << ingest.out;
+  EXPECT_EQ(ingest.json["skipped"][0]["reason"], "label is not valid UTF-8");
+  EXPECT_NE(ingest.json["skipped"][1]["reason"].get<std::string>().find("\xef\xbf\xbd"), std::string::npos)
+      << ingest.out;  // U+FFFD where the byte was
+  EXPECT_NE(ingest.err.find(":32: skipped: label is not valid UTF-8"), std::string::npos) << ingest.err;
+  // The daemon's own check, for text rmxctl does not read from a CSV: the learner's name.
+  CmdResult bad_name = Ctl(kDomain, "robot-b", {"ingest", "col\xffor", csv});
+  EXPECT_EQ(bad_name.rc, 2) << bad_name.out;
+  EXPECT_NE(bad_name.err.find("command arguments: learner is not valid UTF-8"), std::string::npos) << bad_name.err;
+  ASSERT_EQ(Ctl(kDomain, "robot-b", {"train", "color"}).rc, 0);
+  CmdResult eval = Ctl(kDomain, "robot-b", {"eval", "color", csv});
+  EXPECT_EQ(eval.rc, 0) << eval.err;
+  EXPECT_EQ(eval.json["total"], 30) << eval.out;
+  CmdResult predict = Ctl(kDomain, "robot-b", {"predict", "color", csv});
+  EXPECT_EQ(predict.rc, 0) << predict.err;
+  EXPECT_EQ(predict.json["predictions"].size(), 30u) << predict.out;
+}
+
 }  // namespace
 }  // namespace rmx::test

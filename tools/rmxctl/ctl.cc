@@ -54,7 +54,13 @@ Result<std::vector<Json>> CallEach(const Ctl& ctl, const std::string& verb, cons
   return out;
 }
 
-void PrintJson(const Json& doc) { std::cout << doc.dump(2) << "\n"; }
+// A daemon's reply may hold text that is not UTF-8 (an older daemon, a peer's label): it prints as U+FFFD
+// instead of aborting rmxctl (nlohmann's dump throws type_error.316 on it).
+void PrintJson(const Json& doc) { std::cout << DumpJson(doc, 2) << "\n"; }
+
+std::string DumpJson(const Json& doc, int indent) {
+  return doc.dump(indent, ' ', false, Json::error_handler_t::replace);
+}
 
 void PrintTable(const std::vector<std::string>& header, const std::vector<std::vector<std::string>>& rows) {
   PrintTable(std::cout, header, rows);

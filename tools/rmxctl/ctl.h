@@ -44,6 +44,8 @@ Result<std::vector<Json>> CallEach(const Ctl& ctl, const std::string& verb, cons
 
 // Prints `doc` as one JSON document on stdout.
 void PrintJson(const Json& doc);
+// doc.dump(indent) with bytes that are not UTF-8 replaced by U+FFFD (never throws).
+std::string DumpJson(const Json& doc, int indent = -1);
 // Prints an aligned table for people.
 void PrintTable(const std::vector<std::string>& header, const std::vector<std::vector<std::string>>& rows);
 void PrintTable(std::ostream& os, const std::vector<std::string>& header, const std::vector<std::vector<std::string>>& rows);

@@ -167,7 +167,7 @@ Verb AddWatch(CLI::App& app, Ctl& ctl) {
           doc["error"] = f.error;
         }
         if (o->once) PrintJson(doc);
-        else std::cout << doc.dump() << "\n" << std::flush;
+        else std::cout << DumpJson(doc) << "\n" << std::flush;
       } else {
         const std::string text = f.ok ? Render(f, deltas, o->interval, !o->once)
                                       : "rmx watch: no answer (" + f.error + "), " + Clock() + ", retrying\n";

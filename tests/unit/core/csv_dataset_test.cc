@@ -145,6 +145,17 @@ TEST(CsvDatasetHeader, ProblemsAreInvalidArgument) {
   EXPECT_TRUE(IsError(ParseCsvDataset("label\na\n"), Code::kInvalidArgument, "no input dimension"));
 }
 
+// Issue 22 repro 11: a label that is not UTF-8 was stored, then `rmxctl --json eval` aborted on it.
+TEST(CsvDataset, TextThatIsNotUtf8IsAMalformedRowOrABadHeader) {
+  CsvDataset c = Parse("x,label,context_id\n1,red,c1\n2,\xe9t\xe9,c2\n3,blue,\xff\n4,gr\xc3\xbcn,c4\n");
+  EXPECT_EQ(c.data.labels, (std::vector<std::string>{"red", "gr\xc3\xbcn"}));
+  ASSERT_EQ(ErrorLines(c), (std::vector<long>{3, 4}));
+  EXPECT_EQ(c.errors[0].reason, "label is not valid UTF-8");
+  EXPECT_EQ(c.errors[1].reason, "context_id is not valid UTF-8");
+  EXPECT_TRUE(IsError(ParseCsvDataset("x,\xffy,label\n1,2,a\n"), Code::kInvalidArgument,
+                      "column 2's name is not valid UTF-8"));
+}
+
 TEST(CsvDatasetFile, ReadsAFileAndReportsAMissingOneAsIo) {
   const std::string path =
       (std::filesystem::temp_directory_path() / ("rmx_csv_test_" + std::to_string(getpid()) + ".csv")).string();

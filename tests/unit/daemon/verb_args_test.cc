@@ -37,6 +37,23 @@ TEST(VerbArgs, OptStringIsEmptyWhenAbsentOrNotAString) {
   EXPECT_EQ(OptString(a, "missing"), "");
 }
 
+// Issue 22 repro 11: text that is not UTF-8 ends up in replies rmxctl prints as JSON; refused for every verb.
+TEST(VerbArgs, TextThatIsNotUtf8IsRefusedWithItsFieldNamed) {
+  core::Dataset rows = fake::Rows({"x", "y"}, {{1, 2}, {3, 4}}, {"a", "\xe9t\xe9"});
+  EXPECT_TRUE(test::IsError(Args(core::ToCbor(fake::RowsArgs(rows))), Code::kInvalidArgument,
+                            "command arguments: labels[1] is not valid UTF-8"));
+  EXPECT_TRUE(test::IsError(Args(core::ToCbor({{"learner", "col\xffor"}})), Code::kInvalidArgument,
+                            "command arguments: learner is not valid UTF-8"));
+  rows.labels = {"a", "b"};
+  rows.features = {"x", "\xc0\xaf"};
+  EXPECT_TRUE(test::IsError(Args(core::ToCbor(fake::RowsArgs(rows))), Code::kInvalidArgument, "features[1]"));
+  rows.features = {"x", "y"};
+  rows.context_ids = {"c1", "\xed\xa0\x80"};
+  EXPECT_TRUE(test::IsError(Args(core::ToCbor(fake::RowsArgs(rows))), Code::kInvalidArgument, "context_ids[1]"));
+  rows.context_ids = {"c1", "gr\xc3\xbcn"};
+  EXPECT_TRUE(Args(core::ToCbor(fake::RowsArgs(rows))).ok());
+}
+
 TEST(VerbArgs, DatasetArgReadsRowsAndContextIds) {
   core::Dataset rows = fake::Rows({"x", "y"}, {{1, 2}, {3, 4}, {5, 6}}, {"a", "b", ""});
   rows.context_ids = {"c1", "c2", "c3"};
