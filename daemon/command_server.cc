@@ -32,6 +32,14 @@ void CommandServer::Handle(const net::CommandMsg& cmd) {
     }
   }
   stats_->Inc("commands");
+  if (cmd.body.size() > max_body_bytes_) {
+    stats_->Inc("commands_dropped/too_large");
+    spdlog::warn("dropped command '{}' from {}: {} bytes, more than limits.command_bytes ({})", cmd.verb,
+                 cmd.client_id, cmd.body.size(), max_body_bytes_);
+    return Answer(cmd, Status::InvalidArgument("command of " + std::to_string(cmd.body.size()) +
+                                               " bytes, more than this robot's limits.command_bytes (" +
+                                               std::to_string(max_body_bytes_) + ")"));
+  }
   auto it = verbs_.find(cmd.verb);
   if (it == verbs_.end()) return Answer(cmd, Status::InvalidArgument("unknown verb '" + cmd.verb + "'"));
   const Verb& v = it->second;

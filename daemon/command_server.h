@@ -35,6 +35,10 @@ class CommandServer {
   CommandServer(const CommandServer&) = delete;
   CommandServer& operator=(const CommandServer&) = delete;
 
+  // limits.command_bytes (before the first Handle): a request whose body is larger is answered with an
+  // error and counted (commands_dropped/too_large) before its body is decoded. Default: no limit.
+  void SetMaxBodyBytes(uint64_t bytes) { max_body_bytes_ = bytes; }
+
   // Register a verb (before the first Handle); a name registered twice keeps the last handler.
   void Add(const std::string& verb, Thread thread, Handler handler);
   void AddAsync(const std::string& verb, AsyncHandler handler);
@@ -55,6 +59,7 @@ class CommandServer {
   Stats* stats_;
   Send send_;
   std::map<std::string, Verb> verbs_;  // written before the first Handle, then read-only
+  uint64_t max_body_bytes_ = UINT64_MAX;  // likewise
   core::Mutex replies_mu_;              // guards replies_ and reply_order_ (answers come from both executors)
   std::map<std::string, std::optional<net::ReplyMsg>> replies_ RMX_GUARDED_BY(replies_mu_);  // nullopt = still running
   std::deque<std::string> reply_order_ RMX_GUARDED_BY(replies_mu_);

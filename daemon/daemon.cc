@@ -101,6 +101,7 @@ Daemon::Daemon(core::Config config, std::unique_ptr<store::Store> store, std::un
   commands_ = std::make_unique<CommandServer>(config_.robot_id, learn_.get(), &stats_, [this](const net::ReplyMsg& r) {
     return bus_ ? bus_->SendReply(r) : Status::Ok();
   });
+  commands_->SetMaxBodyBytes(config_.limits.command_bytes);
   AddVerbs();
 }
 
@@ -116,6 +117,8 @@ void Daemon::AddVerbs() {
   d.observer = &observer_;
   d.datasets = store_.get();
   d.publish_on_train = config_.publish_on_train;
+  d.field_bytes = config_.limits.csv_field_bytes;
+  d.stats = &stats_;
   d.publish = [this](const core::WireModel& w) { return Publish(w); };
   d.learners_changed = [this] { RefreshLearnerViews(); };
   d.announce = [this] { Announce(); };

@@ -50,13 +50,21 @@ Reply Publish(const LearnerVerbDeps& d, const core::Bytes& body) {
   return core::ToCbor({{"robot_id", d.robot_id}, {"published", published}});
 }
 
+// The rows of a command, a refusal for a field over the limit counted.
+Result<core::Dataset> Rows(const LearnerVerbDeps& d, const Json& a) {
+  auto rows = DatasetArg(a, d.field_bytes);
+  if (rows.ok()) return rows;
+  if (d.stats && rows.status().message().find("limits.csv_field_bytes") != std::string::npos)
+    d.stats->Inc("commands_refused/field_too_large");
+  return Status::InvalidArgument(rows.status().message());
+}
+
 // The learner named by the arguments and the rows they carry.
 Result<std::pair<std::string, core::Dataset>> LearnerRows(const LearnerVerbDeps& d, const Json& a) {
   const std::string learner = OptString(a, "learner");
   if (!d.host->Has(learner)) return Status::NotFound("no learner named '" + learner + "'");
-  auto rows = DatasetArg(a);
-  if (!rows.ok()) return Status::InvalidArgument(rows.status().message());
-  return std::make_pair(learner, std::move(rows).value());
+  RMX_ASSIGN_OR_RETURN(core::Dataset rows, Rows(d, a));
+  return std::make_pair(learner, std::move(rows));
 }
 
 Reply Ingest(const LearnerVerbDeps& d, const core::Bytes& body) {
@@ -132,9 +140,8 @@ Reply Predict(const LearnerVerbDeps& d, const core::Bytes& body) {
 
 Reply Observe(const LearnerVerbDeps& d, const core::Bytes& body) {
   RMX_ASSIGN_OR_RETURN(Json a, Args(body));
-  auto rows = DatasetArg(a);
-  if (!rows.ok()) return Status::InvalidArgument(rows.status().message());
-  return d.observer->Observe(*rows);
+  RMX_ASSIGN_OR_RETURN(core::Dataset rows, Rows(d, a));
+  return d.observer->Observe(rows);
 }
 
 }  // namespace

@@ -19,6 +19,8 @@ struct LearnerVerbDeps {
   Observer* observer = nullptr;
   const store::DatasetTable* datasets = nullptr;
   bool publish_on_train = true;
+  uint64_t field_bytes = UINT64_MAX;  // limits.csv_field_bytes: longest label, context id or name in rows
+  Stats* stats = nullptr;             // counts rows refused for it (may be null)
   std::function<Status(const core::WireModel&)> publish;  // an own model, to peers
   std::function<void()> learners_changed;                 // after a training: refresh the views
   std::function<void()> announce;                         // after `train`: announce the new feature spaces

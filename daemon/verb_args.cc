@@ -21,7 +21,20 @@ std::string OptString(const Json& a, const char* key) {
   return it != a.end() && it->is_string() ? it->get<std::string>() : std::string();
 }
 
-Result<core::Dataset> DatasetArg(const Json& a) {
+namespace {
+
+Status CheckLengths(const std::vector<std::string>& v, const char* field, uint64_t max) {
+  for (size_t i = 0; i < v.size(); i++)
+    if (v[i].size() > max)
+      return Status::InvalidArgument(std::string(field) + "[" + std::to_string(i) + "] is " +
+                                     std::to_string(v[i].size()) + " bytes, more than limits.csv_field_bytes (" +
+                                     std::to_string(max) + ")");
+  return Status::Ok();
+}
+
+}  // namespace
+
+Result<core::Dataset> DatasetArg(const Json& a, uint64_t field_bytes) {
   core::Dataset d;
   RMX_ASSIGN_OR_RETURN(d.features, core::StringsField(a, "features"));
   RMX_ASSIGN_OR_RETURN(const Json* x, core::Field(a, "x"));
@@ -30,6 +43,9 @@ Result<core::Dataset> DatasetArg(const Json& a) {
   if (a.contains("context_ids")) {
     RMX_ASSIGN_OR_RETURN(d.context_ids, core::StringsField(a, "context_ids"));
   }
+  RMX_RETURN_IF_ERROR(CheckLengths(d.features, "features", field_bytes));
+  RMX_RETURN_IF_ERROR(CheckLengths(d.labels, "labels", field_bytes));
+  RMX_RETURN_IF_ERROR(CheckLengths(d.context_ids, "context_ids", field_bytes));
   RMX_RETURN_IF_ERROR(d.Validate());
   return d;
 }

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
+#include <limits>
 #include <set>
 #include <sstream>
 
@@ -43,22 +44,72 @@ std::vector<std::string> SplitCsvLine(const std::string& line) {
   return cells;
 }
 
+// One line of `in` into `line` (without its end), holding at most `max` bytes of it (a '\r' before the
+// '\n' included): the rest of a longer line is skipped unread and `too_long` set. False at end of input.
+bool ReadLine(std::istream& in, uint64_t max, std::string* line, bool* too_long) {
+  line->clear();
+  *too_long = false;
+  std::streambuf* sb = in.rdbuf();
+  for (int c = sb->sbumpc(); c != std::char_traits<char>::eof(); c = sb->sbumpc()) {
+    if (c == '\n') return true;
+    if (line->size() < max + 1) {  // +1: room for a '\r' that the line end takes
+      line->push_back(char(c));
+      continue;
+    }
+    *too_long = true;
+    in.ignore(std::numeric_limits<std::streamsize>::max(), '\n');
+    return true;
+  }
+  return !line->empty();
+}
+
+// ReadLine, then the '\r' of a CRLF end dropped and the line's length checked.
+bool NextLine(std::istream& in, uint64_t max, std::string* line, bool* too_long) {
+  if (!ReadLine(in, max, line, too_long)) return false;
+  if (!line->empty() && line->back() == '\r') line->pop_back();
+  if (line->size() > max) *too_long = true;
+  if (*too_long) line->clear();
+  return true;
+}
+
+std::string TooLong(const CsvLimits& l) {
+  return "line longer than " + std::to_string(l.line_bytes) + " bytes (limits.csv_line_bytes): skipped unread";
+}
+
+// The first cell of `cells` longer than the field limit, as a reason; "" when none is.
+std::string LongCell(const std::vector<std::string>& cells, const std::vector<std::string>& names, uint64_t max) {
+  for (size_t i = 0; i < cells.size(); i++)
+    if (cells[i].size() > max)
+      return "column '" + (i < names.size() ? names[i] : std::to_string(i + 1)) + "': a cell of " +
+             std::to_string(cells[i].size()) + " bytes, more than limits.csv_field_bytes (" + std::to_string(max) + ")";
+  return "";
+}
+
 }  // namespace
 
-Result<CsvDataset> ParseCsvDataset(const std::string& text) {
+Result<CsvDataset> ParseCsvDataset(const std::string& text, const CsvLimits& limits) {
   std::istringstream in(text);
+  return ParseCsvDataset(in, limits);
+}
+
+Result<CsvDataset> ParseCsvDataset(std::istream& in, const CsvLimits& limits) {
   std::string line;
   long lineno = 0;
+  bool too_long = false;
   std::vector<std::string> header;
-  while (std::getline(in, line)) {
+  while (NextLine(in, limits.line_bytes, &line, &too_long)) {
     lineno++;
-    if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (too_long)
+      return Status::InvalidArgument("CSV header line is longer than " + std::to_string(limits.line_bytes) +
+                                     " bytes (limits.csv_line_bytes)");
     if (!Trim(line).empty()) {
       header = SplitCsvLine(line);
       break;
     }
   }
   if (header.empty()) return Status::InvalidArgument("CSV has no header line");
+  if (std::string long_name = LongCell(header, {}, limits.field_bytes); !long_name.empty())
+    return Status::InvalidArgument("CSV header: " + long_name);
   if (std::set<std::string>(header.begin(), header.end()).size() != header.size())
     return Status::InvalidArgument("CSV header repeats a column name");
   long label_col = -1, ctx_col = -1;
@@ -76,14 +127,21 @@ Result<CsvDataset> ParseCsvDataset(const std::string& text) {
   if (feature_cols.empty()) return Status::InvalidArgument("CSV header names no input dimension");
 
   std::vector<double> values;
-  while (std::getline(in, line)) {
+  while (NextLine(in, limits.line_bytes, &line, &too_long)) {
     lineno++;
-    if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (too_long) {
+      out.errors.push_back({lineno, TooLong(limits)});
+      continue;
+    }
     if (Trim(line).empty()) continue;
     std::vector<std::string> cells = SplitCsvLine(line);
     if (cells.size() != header.size()) {
       out.errors.push_back({lineno, "expected " + std::to_string(header.size()) + " cells, got " +
                                         std::to_string(cells.size())});
+      continue;
+    }
+    if (std::string long_cell = LongCell(cells, header, limits.field_bytes); !long_cell.empty()) {
+      out.errors.push_back({lineno, long_cell});
       continue;
     }
     if (cells[label_col].empty()) {
@@ -107,7 +165,8 @@ Result<CsvDataset> ParseCsvDataset(const std::string& text) {
       errno = 0;
       double v = std::strtod(cell.c_str(), &end);
       if (end != cell.c_str() + cell.size() || errno == ERANGE || !std::isfinite(v)) {
-        bad = "column '" + header[c] + "': '" + cell + "' is not a finite number";
+        const std::string shown = cell.size() > 40 ? cell.substr(0, 40) + "..." : cell;  // a cell may be 64 KiB
+        bad = "column '" + header[c] + "': '" + shown + "' is not a finite number";
         break;
       }
       row.push_back(v);
@@ -125,12 +184,10 @@ Result<CsvDataset> ParseCsvDataset(const std::string& text) {
   return out;
 }
 
-Result<CsvDataset> ReadCsvDataset(const std::string& path) {
+Result<CsvDataset> ReadCsvDataset(const std::string& path, const CsvLimits& limits) {
   std::ifstream in(path, std::ios::binary);
   if (!in) return Status::Io("cannot read " + path);
-  std::ostringstream os;
-  os << in.rdbuf();
-  return ParseCsvDataset(os.str());
+  return ParseCsvDataset(in, limits);
 }
 
 }  // namespace rmx::core

@@ -111,5 +111,47 @@ TEST(StoreFault, TextThatIsNotUtf8IsRefusedByLineOrFieldAndRmxctlNeverAbortsOnIt
   EXPECT_EQ(predict.json["predictions"].size(), 30u) << predict.out;
 }
 
+// Repro 8: a 1 GB CSV line took rmxctl to 6.3 GB; a 200 MB label was stored as one instance. Here a 2 MiB
+// line (over rmxctl's default 1 MiB) is skipped by line, a label over the daemon's csv_field_bytes and a
+// command over its command_bytes are refused with the limit named and counted.
+TEST(StoreFault, ACsvLineACellAndACommandOverTheirLimitsAreSkippedOrRefusedAndCounted) {
+  const int kDomain = 144;
+  TempDir dir;
+  Json cfg = RobotConfig("robot-b", kDomain, dir.File("b.db"));
+  cfg.erase("sources");
+  cfg["limits"] = {{"csv_field_bytes", 16}, {"command_bytes", 65536}};
+  auto b = StartRmxd(dir, cfg);
+  ASSERT_GE(WaitUntil([&] { return Ctl(kDomain, "robot-b", {"stats"}).rc == 0; }, 10), 0) << b->Log();
+  const std::string csv = Rows(dir);
+  {
+    std::ofstream out(csv, std::ios::app);
+    out << "0.3,0.5,0.5," << std::string(2 << 20, 'r') << "\n";  // line 32
+  }
+  CmdResult ingest = Ctl(kDomain, "robot-b", {"ingest", "color", csv});
+  ASSERT_EQ(ingest.rc, 0) << ingest.err;
+  EXPECT_EQ(ingest.json["stored"], 30) << ingest.out;
+  EXPECT_NE(ingest.err.find(":32: skipped: line longer than 1048576 bytes (limits.csv_line_bytes)"), std::string::npos)
+      << ingest.err;
+  const std::string long_label = dir.File("long_label.csv");
+  std::ofstream(long_label) << "r,g,b,label\n0.1,0.5,0.5,a-label-of-20-bytes!\n";
+  CmdResult field = Ctl(kDomain, "robot-b", {"ingest", "color", long_label});
+  EXPECT_EQ(field.rc, 2) << field.out;
+  EXPECT_NE(field.err.find("labels[0] is 20 bytes, more than limits.csv_field_bytes (16)"), std::string::npos)
+      << field.err;
+  const std::string many = dir.File("many.csv");
+  {
+    std::ofstream out(many);
+    out << "r,g,b,label\n";
+    for (int i = 0; i < 4000; i++) out << 0.0001 * i << ",0.5,0.5,red\n";  // > 96 KB of doubles alone
+  }
+  CmdResult big = Ctl(kDomain, "robot-b", {"ingest", "color", many});
+  EXPECT_EQ(big.rc, 2) << big.out;
+  EXPECT_NE(big.err.find("more than this robot's limits.command_bytes (65536)"), std::string::npos) << big.err;
+  EXPECT_EQ(Counter(kDomain, "robot-b", "commands_refused/field_too_large"), 1u);
+  EXPECT_EQ(Counter(kDomain, "robot-b", "commands_dropped/too_large"), 1u);
+  CmdResult stats = Ctl(kDomain, "robot-b", {"stats"});
+  EXPECT_EQ(stats.json["learners"][0].value("instances", -1), 30) << stats.out;
+}
+
 }  // namespace
 }  // namespace rmx::test

@@ -100,8 +100,8 @@ std::string Ago(int64_t ms) {
   return Fmt(s / 3600, 1) + " h ago";
 }
 
-Result<Json> CsvArgs(const std::string& path, Json* skipped) {
-  auto csv = core::ReadCsvDataset(path);
+Result<Json> CsvArgs(const Ctl& ctl, const std::string& path, Json* skipped) {
+  auto csv = core::ReadCsvDataset(path, ctl.csv);
   if (!csv.ok()) return Status::InvalidArgument(path + ": " + csv.status().message());
   *skipped = Json::array();
   for (const auto& e : csv->errors) {

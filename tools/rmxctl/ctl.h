@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "core/cbor.h"
+#include "core/csv_dataset.h"
 #include "core/status.h"
 
 namespace rmx::net {
@@ -24,6 +25,7 @@ struct Ctl {
   double timeout_s = 5.0;
   bool json = false;
   std::string dds_config;  // "" = CYCLONEDDS_URI, else the built-in loopback
+  core::CsvLimits csv;     // --csv-line-bytes, --csv-field-bytes (the config's limits' defaults)
 };
 
 // A verb adds its subcommand and options; `run` is called when it was chosen and returns the exit code.
@@ -78,7 +80,7 @@ void RenderTransfers(std::ostream& os, const Json& report);
 // CSV rows as the daemon's dataset argument: {"features", "x", "labels", "context_ids"}.
 // Prints each malformed row ("FILE:LINE: reason") to stderr; returns the arguments, or the
 // exit code 2 with a message when the file cannot be used at all.
-Result<Json> CsvArgs(const std::string& path, Json* skipped);
+Result<Json> CsvArgs(const Ctl& ctl, const std::string& path, Json* skipped);
 // A folder of images (features/image_folder.h: labels.csv or one folder per label, optional masks)
 // as dataset arguments of at most `batch` rows each. Prints each skipped file ("PATH: skipped:
 // reason") to stderr and lists it in `skipped`. kInvalidArgument when the folder cannot be used.

@@ -26,7 +26,7 @@ Verb AddEval(CLI::App& app, Ctl& ctl) {
       if (!batches.ok()) return std::fprintf(stderr, "rmxctl: %s\n", batches.status().message().c_str()), 2;
       args = batches->front();
     } else {
-      args = CsvArgs(*file, &skipped);
+      args = CsvArgs(ctl, *file, &skipped);
     }
     if (!args.ok()) return std::fprintf(stderr, "rmxctl: %s\n", args.status().message().c_str()), 2;
     (*args)["learner"] = *learner;

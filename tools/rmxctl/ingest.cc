@@ -32,7 +32,7 @@ Verb AddIngest(CLI::App& app, Ctl& ctl) {
       if (!args.ok()) return std::fprintf(stderr, "rmxctl: %s\n", args.status().message().c_str()), 2;
       batches = std::move(args).value();
     } else {
-      auto args = CsvArgs(*path, &skipped);
+      auto args = CsvArgs(ctl, *path, &skipped);
       if (!args.ok()) return std::fprintf(stderr, "rmxctl: %s\n", args.status().message().c_str()), 2;
       batches.push_back(std::move(args).value());
     }

@@ -13,6 +13,11 @@ int main(int argc, char** argv) {
   app.add_option("--timeout", ctl.timeout_s, "seconds to wait for an answer")->check(CLI::PositiveNumber)->capture_default_str();
   app.add_option("--dds-config", ctl.dds_config, "Cyclone DDS XML (default: CYCLONEDDS_URI, else built-in loopback)");
   app.add_flag("--json", ctl.json, "print one JSON document on stdout");
+  // The target daemon's limits.csv_line_bytes / csv_field_bytes are its own; these bound what rmxctl holds.
+  app.add_option("--csv-line-bytes", ctl.csv.line_bytes, "longest CSV line read; a longer one is skipped unread")
+      ->check(CLI::Range(uint64_t(1024), uint64_t(2000000000)))->capture_default_str();
+  app.add_option("--csv-field-bytes", ctl.csv.field_bytes, "longest CSV cell; its row is skipped")
+      ->check(CLI::Range(uint64_t(16), uint64_t(2000000000)))->capture_default_str();
   const Verb verbs[] = {AddPeers(app, ctl), AddModels(app, ctl), AddShow(app, ctl), AddStats(app, ctl),
                         AddTrain(app, ctl), AddPublish(app, ctl), AddIngest(app, ctl), AddEval(app, ctl),
                         AddObserve(app, ctl), AddNegotiate(app, ctl), AddMappings(app, ctl),

@@ -11,7 +11,7 @@ Verb AddObserve(CLI::App& app, Ctl& ctl) {
   v.sub->add_option("FILE", *file, "CSV file; the label column may be empty")->required();
   v.run = [&ctl, file] {
     Json skipped;
-    auto args = CsvArgs(*file, &skipped);
+    auto args = CsvArgs(ctl, *file, &skipped);
     if (!args.ok()) return std::fprintf(stderr, "rmxctl: %s\n", args.status().message().c_str()), 2;
     int rc;
     auto r = Call(ctl, "observe", *args, &rc);

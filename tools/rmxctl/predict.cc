@@ -17,7 +17,7 @@ Verb AddPredict(CLI::App& app, Ctl& ctl) {
   v.sub->add_option("--limit", *limit, "rows shown in the table (all in --json)")->capture_default_str();
   v.run = [&ctl, learner, file, limit] {
     Json skipped;
-    auto args = CsvArgs(*file, &skipped);
+    auto args = CsvArgs(ctl, *file, &skipped);
     if (!args.ok()) return std::fprintf(stderr, "rmxctl: %s\n", args.status().message().c_str()), 2;
     (*args)["learner"] = *learner;
     int rc;

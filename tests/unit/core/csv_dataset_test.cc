@@ -156,6 +156,28 @@ TEST(CsvDataset, TextThatIsNotUtf8IsAMalformedRowOrABadHeader) {
                       "column 2's name is not valid UTF-8"));
 }
 
+// Issue 22 repro 8: a 1 GB line took rmxctl to 6.3 GB. A line over the limit is skipped unread, a cell
+// over the field limit skips its row; both by line number, and the rows around them are kept.
+TEST(CsvDataset, ALineOrACellOverItsLimitSkipsTheRowAndTheRestIsKept) {
+  CsvLimits limits;
+  limits.line_bytes = 24;
+  limits.field_bytes = 16;
+  const std::string text = "x,label\n1,red\n2," + std::string(30, 'b') + "\n3,blue\r\n4,abcdefghijklmnopq\n" +
+                           "123456789012345,abcdefgh\r\n6,green";
+  Result<CsvDataset> r = ParseCsvDataset(text, limits);
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  // Line 6 holds exactly 24 bytes before its CRLF, and cells of 15 and 8: at a limit is not over it.
+  EXPECT_EQ(r->data.labels, (std::vector<std::string>{"red", "blue", "abcdefgh", "green"}));
+  ASSERT_EQ(ErrorLines(*r), (std::vector<long>{3, 5}));
+  EXPECT_EQ(r->errors[0].reason, "line longer than 24 bytes (limits.csv_line_bytes): skipped unread");
+  EXPECT_EQ(r->errors[1].reason, "column 'label': a cell of 17 bytes, more than limits.csv_field_bytes (16)");
+  EXPECT_EQ(r->data.x(2, 0), 123456789012345.0);
+  EXPECT_TRUE(IsError(ParseCsvDataset("x," + std::string(30, 'y') + ",label\n", limits), Code::kInvalidArgument,
+                      "CSV header line is longer than 24 bytes (limits.csv_line_bytes)"));
+  EXPECT_TRUE(IsError(ParseCsvDataset("label,abcdefghijklmnopq\n", limits), Code::kInvalidArgument,
+                      "CSV header: column '2': a cell of 17 bytes"));
+}
+
 TEST(CsvDatasetFile, ReadsAFileAndReportsAMissingOneAsIo) {
   const std::string path =
       (std::filesystem::temp_directory_path() / ("rmx_csv_test_" + std::to_string(getpid()) + ".csv")).string();

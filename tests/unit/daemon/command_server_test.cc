@@ -82,6 +82,29 @@ TEST(CommandServerTest, ErrorsBecomeReplyCodesUsageForBadArgumentsAndUnknownThin
   EXPECT_EQ(sent.replies[3].error, "unknown verb 'nonsense'");
 }
 
+// Issue 22: limits.command_bytes. A body over the limit never reaches its verb; one at it does.
+TEST(CommandServerTest, ACommandOverTheSizeLimitIsAnsweredWithAnErrorAndCountedWithoutRunning) {
+  Executor learn("learn");
+  Stats stats;
+  Sent sent;
+  CommandServer server("me", &learn, &stats, sent.Fn());
+  server.SetMaxBodyBytes(100);
+  int ran = 0;
+  server.Add("v", CommandServer::Thread::kControl, [&](const core::Bytes&) { return ran++, core::Bytes{}; });
+  net::CommandMsg big = Cmd("1", "v"), limit = Cmd("2", "v");
+  big.body.assign(101, 0);
+  limit.body.assign(100, 0);
+  server.Handle(big);
+  server.Handle(limit);
+  ASSERT_TRUE(sent.WaitFor(2));
+  EXPECT_EQ(ran, 1);
+  std::lock_guard<std::mutex> lock(sent.mu);
+  EXPECT_EQ(sent.replies[0].code, 2);
+  EXPECT_EQ(sent.replies[0].error, "command of 101 bytes, more than this robot's limits.command_bytes (100)");
+  EXPECT_EQ(sent.replies[1].code, 0);
+  EXPECT_EQ(stats.Get("commands_dropped/too_large"), 1u);
+}
+
 TEST(CommandServerTest, AResentRequestIsAnsweredFromTheCacheNotRunAgain) {
   Executor learn("learn");
   Stats stats;

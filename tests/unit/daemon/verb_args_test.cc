@@ -54,6 +54,20 @@ TEST(VerbArgs, TextThatIsNotUtf8IsRefusedWithItsFieldNamed) {
   EXPECT_TRUE(Args(core::ToCbor(fake::RowsArgs(rows))).ok());
 }
 
+// Issue 22 repro 8: a 200 MB label was stored as one instance; limits.csv_field_bytes bounds every client.
+TEST(VerbArgs, DatasetArgRefusesALabelContextIdOrNameOverTheFieldLimit) {
+  core::Dataset rows = fake::Rows({"x", "y"}, {{1, 2}, {3, 4}}, {"a", "abcdefghi"});
+  EXPECT_TRUE(DatasetArg(fake::RowsArgs(rows), 9).ok());
+  EXPECT_TRUE(test::IsError(DatasetArg(fake::RowsArgs(rows), 8), Code::kInvalidArgument,
+                            "labels[1] is 9 bytes, more than limits.csv_field_bytes (8)"));
+  rows.labels = {"a", "b"};
+  rows.context_ids = {"c1", "c123456789"};
+  EXPECT_TRUE(test::IsError(DatasetArg(fake::RowsArgs(rows), 8), Code::kInvalidArgument, "context_ids[1] is 10 bytes"));
+  rows.context_ids.clear();
+  rows.features = {"x", "y123456789"};
+  EXPECT_TRUE(test::IsError(DatasetArg(fake::RowsArgs(rows), 8), Code::kInvalidArgument, "features[1] is 10 bytes"));
+}
+
 TEST(VerbArgs, DatasetArgReadsRowsAndContextIds) {
   core::Dataset rows = fake::Rows({"x", "y"}, {{1, 2}, {3, 4}, {5, 6}}, {"a", "b", ""});
   rows.context_ids = {"c1", "c2", "c3"};
