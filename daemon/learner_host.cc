@@ -115,6 +115,16 @@ Result<core::WireModel> LearnerHost::StoreSnapshot(const std::string& name, cons
       inputs += (inputs.empty() ? "" : ",") + core::ModelId(robot_id_, up, models_->MaxVersion(robot_id_, up));
     m.provenance.notes["inputs"] = inputs;
   }
+  // Decoded back before it is committed (issue 22; the object-svm defect of issue 20): a version its own
+  // kind cannot restore would be served, published and restored at the next start as corrupt. Refused,
+  // nothing is stored, and the latest stored version stays the latest.
+  if (Status back = registry_->Validate(m); !back.ok()) {
+    stats_->Inc("versions_refused/undecodable");
+    spdlog::error("learner {}: version {} not stored: its kind {} cannot restore it: {}", name, m.version, m.kind,
+                  back.ToString());
+    return Status::Internal("learner " + name + ": the new version was not stored: its kind " + m.kind +
+                            " cannot restore it (" + back.message() + ")");
+  }
   core::WireModel wire = core::Seal(m);
   // Stored before it is published: a version that was seen by a peer is always in our store.
   RMX_RETURN_IF_ERROR(models_->PutModel(wire, /*own=*/true, "own"));

@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include "unit/core/test_util.h"
 #include "unit/daemon/fakes.h"
 #include "unit/daemon/fakes_extra.h"
@@ -62,6 +64,47 @@ TEST_F(LearnerHostTest, IngestMapsColumnsByNameAndTrainingStoresTheNextVersion) 
   auto e = host_.Evaluate("l", Rows({"x", "y"}, {{0, 1}, {2, 3}}, {"a", "a"}));
   ASSERT_TRUE(e.ok());
   EXPECT_DOUBLE_EQ(e->accuracy, 0.5);
+}
+
+// A toy learner whose snapshot, once it has seen the label "poison", is cut in half: a version its own
+// kind's Restore refuses (as object-svm's did in issue 20).
+class CutSnapshotLearner : public fake::ToyLearner {
+ public:
+  using ToyLearner::ToyLearner;
+  Status Train(const core::Dataset& batch) override {
+    poisoned_ = std::count(batch.labels.begin(), batch.labels.end(), "poison") > 0;
+    return ToyLearner::Train(batch);
+  }
+  Result<core::Model> Snapshot() const override {
+    RMX_ASSIGN_OR_RETURN(core::Model m, ToyLearner::Snapshot());
+    if (poisoned_) m.payload.resize(m.payload.size() / 2);
+    return m;
+  }
+
+ private:
+  bool poisoned_ = false;
+};
+
+// Issue 22: a daemon never commits an own version its kind cannot restore.
+TEST_F(LearnerHostTest, AVersionItsKindCannotRestoreIsRefusedCountedAndTheOldOneStays) {
+  learn::KindInfo cut = fake::ToyKind("toy-cut", "");
+  cut.create = [](const learn::LearnerContext& ctx, const core::Options&) {
+    return std::make_unique<CutSnapshotLearner>("toy-cut", ctx);
+  };
+  ASSERT_TRUE(registry_.Add(cut).ok());
+  ASSERT_TRUE(host_.Add(Learner("l", "toy-cut"), {"x", "y"}).ok());
+  ASSERT_TRUE(host_.Ingest("l", Rows({"x", "y"}, {{0, 0}, {2, 2}}, {"a", "b"})).ok());
+  ASSERT_EQ(host_.Train("l")->model.version, 1u);
+  ASSERT_TRUE(host_.Ingest("l", Rows({"x", "y"}, {{5, 5}}, {"poison"})).ok());
+  EXPECT_TRUE(test::IsError(host_.Train("l"), Code::kInternal, "the new version was not stored: its kind toy-cut cannot restore it"));
+  EXPECT_EQ(models_.MaxVersion("me", "l"), 1u);
+  EXPECT_EQ(host_.Latest("l")->version, 1u);
+  EXPECT_EQ(stats_.Get("versions_refused/undecodable"), 1u);
+  EXPECT_TRUE(host_.HasUntrainedData("l"));  // the rows are kept, to train again
+  // A merge's commit takes the same check.
+  EXPECT_TRUE(test::IsError(host_.Commit("l", {}), Code::kInternal, "cannot restore it"));
+  EXPECT_EQ(stats_.Get("versions_refused/undecodable"), 2u);
+  EXPECT_EQ(models_.MaxVersion("me", "l"), 1u);
 }
 
 TEST_F(LearnerHostTest, RestoreAllBringsBackTheLatestStoredVersion) {
