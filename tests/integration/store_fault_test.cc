@@ -23,16 +23,23 @@ std::string Rows(const TempDir& dir) {
   return csv;
 }
 
+// robot-b on `domain` with no sources (and `limits`, when given), once it answers.
+std::unique_ptr<Process> StartAnswering(const TempDir& dir, int domain, const Json& limits = nullptr) {
+  Json cfg = RobotConfig("robot-b", domain, dir.File("b.db"));
+  cfg.erase("sources");
+  if (!limits.is_null()) cfg["limits"] = limits;
+  auto b = StartRmxd(dir, cfg);
+  // StartRmxd does not wait: robot-b holds its store once it answers.
+  EXPECT_GE(WaitUntil([&] { return Ctl(domain, "robot-b", {"stats"}).rc == 0; }, 10), 0) << b->Log();
+  return b;
+}
+
 // Repro 5: two daemons (different robot ids) ran on one store and both wrote into it.
 // Repro 1: after `rm` of the store rmxd kept acknowledging ingests that a restart then lost.
 TEST(StoreFault, ASecondRmxdIsRefusedAndADeletedStoreRefusesTheNextIngestAndSaysSo) {
   const int kDomain = 141;
   TempDir dir;
-  Json cfg = RobotConfig("robot-b", kDomain, dir.File("b.db"));
-  cfg.erase("sources");
-  auto b = StartRmxd(dir, cfg);
-  // StartRmxd does not wait: robot-b holds its store once it answers.
-  ASSERT_GE(WaitUntil([&] { return Ctl(kDomain, "robot-b", {"stats"}).rc == 0; }, 10), 0) << b->Log();
+  auto b = StartAnswering(dir, kDomain);
   CmdResult second = RunCommand({Bin("rmxd"), "--config", dir.File("robot-b.json"), "--robot-id", "robot-c"}, 20);
   EXPECT_EQ(second.rc, 1) << second.err;
   EXPECT_NE(second.err.find("is open in another process"), std::string::npos) << second.err;
@@ -80,10 +87,7 @@ TEST(StoreFault, AModelSentWholeAboveTheSampleLimitIsDroppedAsTooLargeAndASmallO
 TEST(StoreFault, TextThatIsNotUtf8IsRefusedByLineOrFieldAndRmxctlNeverAbortsOnIt) {
   const int kDomain = 143;
   TempDir dir;
-  Json cfg = RobotConfig("robot-b", kDomain, dir.File("b.db"));
-  cfg.erase("sources");
-  auto b = StartRmxd(dir, cfg);
-  ASSERT_GE(WaitUntil([&] { return Ctl(kDomain, "robot-b", {"stats"}).rc == 0; }, 10), 0) << b->Log();
+  auto b = StartAnswering(dir, kDomain);
   const std::string csv = Rows(dir);
   {
     std::ofstream out(csv, std::ios::app);
@@ -117,11 +121,7 @@ TEST(StoreFault, TextThatIsNotUtf8IsRefusedByLineOrFieldAndRmxctlNeverAbortsOnIt
 TEST(StoreFault, ACsvLineACellAndACommandOverTheirLimitsAreSkippedOrRefusedAndCounted) {
   const int kDomain = 144;
   TempDir dir;
-  Json cfg = RobotConfig("robot-b", kDomain, dir.File("b.db"));
-  cfg.erase("sources");
-  cfg["limits"] = {{"csv_field_bytes", 16}, {"command_bytes", 65536}};
-  auto b = StartRmxd(dir, cfg);
-  ASSERT_GE(WaitUntil([&] { return Ctl(kDomain, "robot-b", {"stats"}).rc == 0; }, 10), 0) << b->Log();
+  auto b = StartAnswering(dir, kDomain, {{"csv_field_bytes", 16}, {"command_bytes", 65536}});
   const std::string csv = Rows(dir);
   {
     std::ofstream out(csv, std::ios::app);
