@@ -1,5 +1,7 @@
 #include "verb_args.h"
 
+#include "core/utf8.h"
+
 namespace rmx::daemon {
 
 using core::Json;
@@ -8,6 +10,9 @@ Result<Json> Args(const core::Bytes& body) {
   if (body.empty()) return Json::object();
   auto j = core::FromCbor(body);
   if (!j.ok() || !j->is_object()) return Status::InvalidArgument("command arguments are not a CBOR object");
+  // Everything a verb takes may come back in a reply that rmxctl prints as JSON (labels, context ids,
+  // names): text that is not UTF-8 is refused here, for every verb, with its field named.
+  RMX_RETURN_IF_ERROR(core::CheckUtf8(*j, "command arguments"));
   return j;
 }
 
@@ -16,7 +21,20 @@ std::string OptString(const Json& a, const char* key) {
   return it != a.end() && it->is_string() ? it->get<std::string>() : std::string();
 }
 
-Result<core::Dataset> DatasetArg(const Json& a) {
+namespace {
+
+Status CheckLengths(const std::vector<std::string>& v, const char* field, uint64_t max) {
+  for (size_t i = 0; i < v.size(); i++)
+    if (v[i].size() > max)
+      return Status::InvalidArgument(std::string(field) + "[" + std::to_string(i) + "] is " +
+                                     std::to_string(v[i].size()) + " bytes, more than limits.csv_field_bytes (" +
+                                     std::to_string(max) + ")");
+  return Status::Ok();
+}
+
+}  // namespace
+
+Result<core::Dataset> DatasetArg(const Json& a, uint64_t field_bytes) {
   core::Dataset d;
   RMX_ASSIGN_OR_RETURN(d.features, core::StringsField(a, "features"));
   RMX_ASSIGN_OR_RETURN(const Json* x, core::Field(a, "x"));
@@ -25,6 +43,9 @@ Result<core::Dataset> DatasetArg(const Json& a) {
   if (a.contains("context_ids")) {
     RMX_ASSIGN_OR_RETURN(d.context_ids, core::StringsField(a, "context_ids"));
   }
+  RMX_RETURN_IF_ERROR(CheckLengths(d.features, "features", field_bytes));
+  RMX_RETURN_IF_ERROR(CheckLengths(d.labels, "labels", field_bytes));
+  RMX_RETURN_IF_ERROR(CheckLengths(d.context_ids, "context_ids", field_bytes));
   RMX_RETURN_IF_ERROR(d.Validate());
   return d;
 }
