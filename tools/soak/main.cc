@@ -71,119 +71,153 @@ Json RobotConfig(const std::string& id) {
           {"merge", {{"policy", "off"}}}};
 }
 
+struct Options {
+  int robots = 10, domain = 229, period_ms = 1000, settle_s = 15, contexts = 5;
+  double seconds = 600;
+  std::string workdir = "/tmp/rmx-soak";
+};
+
+// Per daemon, what the run measured of it.
+struct Row {
+  long expected = 0, held = 0, lost = 0, duplicate = 0, member_in = 0, member_expected = 0;
+  bool answered = false;
+};
+
+// The team, and what the run published, sent and measured while it ran.
+class Soak {
+ public:
+  Soak(const Options& o, std::unique_ptr<tools::Team> team, std::vector<std::string> ids)
+      : o_(o), team_(std::move(team)), ids_(std::move(ids)) {}
+
+  // Warm-up (one round, so every daemon has trained and met every peer before memory is measured),
+  // then one robot steps every period until the time is up, then the settling pause.
+  void Run() {
+    for (const auto& id : ids_) Step(id);
+    std::this_thread::sleep_for(std::chrono::seconds(3));
+    for (const auto& id : ids_) {
+      rss0_[id] = RssKb(team_->Pid(id));
+      cpu0_[id] = CpuSeconds(team_->Pid(id));
+    }
+    const auto t0 = Clock::now();
+    const auto end = t0 + std::chrono::duration<double>(o_.seconds);
+    auto next = t0;
+    for (size_t k = 0; Clock::now() < end;) {
+      Step(ids_[k++ % ids_.size()]);
+      next += std::chrono::milliseconds(o_.period_ms);
+      std::this_thread::sleep_until(next);
+    }
+    run_s_ = std::chrono::duration<double>(Clock::now() - t0).count();
+    std::this_thread::sleep_for(std::chrono::seconds(o_.settle_s));
+  }
+
+  // Prints the table; exit code 0 when nothing was lost and every daemon and step answered.
+  int Report() {
+    std::printf("rmx-soak: %d daemons, %.0f s, %ld steps (%ld failed), period %d ms, %d contexts per step\n", o_.robots,
+                run_s_, steps_, step_errors_, o_.period_ms, o_.contexts);
+    std::printf("%-8s %9s %9s %9s %7s %9s %9s %6s %10s %10s %8s\n", "robot", "rss0_MB", "rss_end", "growth", "cpu_%",
+                "versions", "held", "lost", "duplicate", "member_in", "m_lost");
+    long lost = 0, duplicate = 0, member_lost = 0, died = 0;
+    for (const auto& me : ids_) {
+      const pid_t pid = team_->Pid(me);
+      const long rss1 = RssKb(pid);
+      const double cpu = CpuSeconds(pid) - cpu0_[me];
+      const Row r = Count(me);
+      std::printf("%-8s %9.1f %9.1f %9.1f %7.2f %9ld %9ld %6ld %10ld %10ld %8ld\n", me.c_str(), rss0_[me] / 1024.0,
+                  rss1 / 1024.0, (rss1 - rss0_[me]) / 1024.0, 100.0 * cpu / run_s_, r.expected, r.held, r.lost,
+                  r.duplicate, r.member_in, r.member_expected - r.member_in);
+      lost += r.lost;
+      duplicate += r.duplicate;
+      member_lost += r.member_expected - r.member_in;
+      died += r.answered ? 0 : 1;
+    }
+    std::printf("rmx-soak: versions lost %ld, versions stored twice %ld, memberships lost %ld, daemons not answering %ld\n",
+                lost, duplicate, member_lost, died);
+    return lost == 0 && member_lost == 0 && died == 0 && step_errors_ == 0 ? 0 : 1;
+  }
+
+ private:
+  // One robot ingests a batch, trains (a new version, published) and shares a few observations.
+  void Step(const std::string& id) {
+    auto in = team_->Ingest(id, "color", Batch(rng_, 30, ""));
+    auto tr = in.ok() ? team_->Call(id, "train", {{"learner", "color"}}) : Result<Json>(in.status());
+    if (tr.ok()) published_[id].insert((*tr)["trained"][0]["version"].get<uint64_t>());
+    Result<Json> ob = Json::object();
+    if (o_.contexts > 0 && tr.ok()) {
+      ob = team_->Call(id, "observe", tools::DatasetArgs(Batch(rng_, o_.contexts, id + "-" + std::to_string(steps_))));
+      if (ob.ok()) observed_[id] += (*ob)["observed"].get<long>();
+    }
+    steps_++;
+    if (!tr.ok() || !ob.ok()) {
+      step_errors_++;
+      std::fprintf(stderr, "rmx-soak: step on %s: %s\n", id.c_str(), (!tr.ok() ? tr.status() : ob.status()).ToString().c_str());
+    }
+  }
+
+  // What daemon `me` holds of every peer's published versions and sent memberships.
+  Row Count(const std::string& me) {
+    Row r;
+    for (const auto& owner : ids_) {
+      if (owner == me) continue;
+      auto show = team_->Call(me, "show", {{"model", owner + "/color"}});
+      std::multiset<uint64_t> versions;
+      if (show.ok())
+        for (const auto& h : (*show)["history"]) versions.insert(h["version"].get<uint64_t>());
+      for (uint64_t v : published_[owner]) {
+        r.expected++;
+        if (versions.count(v)) r.held++;
+        else r.lost++;
+      }
+      for (uint64_t v : std::set<uint64_t>(versions.begin(), versions.end())) r.duplicate += long(versions.count(v)) - 1;
+      r.member_expected += observed_[owner];
+    }
+    r.answered = team_->Call(me, "stats").ok();
+    auto maps = team_->Call(me, "mappings");
+    if (maps.ok())
+      for (const auto& p : (*maps)["peer_observations"]) r.member_in += p["observations"].get<long>();
+    return r;
+  }
+
+  const Options o_;
+  std::unique_ptr<tools::Team> team_;
+  const std::vector<std::string> ids_;
+  std::mt19937_64 rng_{8};
+  std::map<std::string, std::set<uint64_t>> published_;  // owner -> versions it trained (and published)
+  std::map<std::string, long> observed_;                 // owner -> shared-context observations sent
+  std::map<std::string, long> rss0_;
+  std::map<std::string, double> cpu0_;
+  long steps_ = 0, step_errors_ = 0;
+  double run_s_ = 0;
+};
+
 }  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"rmx-soak: daemons on loopback exchanging models and memberships for a while"};
-  int robots = 10, domain = 229, period_ms = 1000, settle_s = 15, contexts = 5;
-  double seconds = 600;
-  std::string workdir = "/tmp/rmx-soak";
-  app.add_option("--robots", robots, "daemons")->check(CLI::Range(2, 40));
-  app.add_option("--seconds", seconds, "how long to run")->check(CLI::PositiveNumber);
-  app.add_option("--domain", domain, "DDS domain id (unused by anything else)")->check(CLI::Range(0, 230));
-  app.add_option("--period-ms", period_ms, "one robot trains and observes every period")->check(CLI::Range(50, 600000));
-  app.add_option("--contexts", contexts, "shared-context observations per step")->check(CLI::Range(0, 1000));
-  app.add_option("--settle-s", settle_s, "pause before counting")->check(CLI::Range(0, 600));
-  app.add_option("--workdir", workdir, "configs, stores and logs (created; emptied first)");
+  Options o;
+  app.add_option("--robots", o.robots, "daemons")->check(CLI::Range(2, 40));
+  app.add_option("--seconds", o.seconds, "how long to run")->check(CLI::PositiveNumber);
+  app.add_option("--domain", o.domain, "DDS domain id (unused by anything else)")->check(CLI::Range(0, 230));
+  app.add_option("--period-ms", o.period_ms, "one robot trains and observes every period")->check(CLI::Range(50, 600000));
+  app.add_option("--contexts", o.contexts, "shared-context observations per step")->check(CLI::Range(0, 1000));
+  app.add_option("--settle-s", o.settle_s, "pause before counting")->check(CLI::Range(0, 600));
+  app.add_option("--workdir", o.workdir, "configs, stores and logs (created; emptied first)");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return app.exit(e) == 0 ? 0 : 2;
   }
-  std::filesystem::remove_all(workdir);
-  auto team = tools::Team::Create(domain, workdir);
+  std::filesystem::remove_all(o.workdir);
+  auto team = tools::Team::Create(o.domain, o.workdir);
   if (!team.ok()) return std::fprintf(stderr, "rmx-soak: %s\n", team.status().ToString().c_str()), 1;
   std::vector<std::string> ids;
-  for (int i = 0; i < robots; i++) {
+  for (int i = 0; i < o.robots; i++) {
     char id[32];
     std::snprintf(id, sizeof id, "soak-%02d", i);
     ids.push_back(id);
     if (Status s = (*team)->Start(RobotConfig(id)); !s.ok())
       return std::fprintf(stderr, "rmx-soak: start %s: %s\n", id, s.ToString().c_str()), 1;
   }
-  std::mt19937_64 rng(8);
-  std::map<std::string, std::set<uint64_t>> published;  // owner -> versions it trained (and published)
-  std::map<std::string, long> observed;                 // owner -> shared-context observations sent
-  std::map<std::string, long> rss0, rss_max;
-  std::map<std::string, double> cpu0;
-  long steps = 0, step_errors = 0;
-  auto step = [&](const std::string& id) {
-    auto in = (*team)->Ingest(id, "color", Batch(rng, 30, ""));
-    auto tr = in.ok() ? (*team)->Call(id, "train", {{"learner", "color"}}) : Result<Json>(in.status());
-    if (tr.ok()) published[id].insert((*tr)["trained"][0]["version"].get<uint64_t>());
-    Result<Json> ob = Json::object();
-    if (contexts > 0 && tr.ok()) {
-      ob = (*team)->Call(id, "observe", tools::DatasetArgs(Batch(rng, contexts, id + "-" + std::to_string(steps))));
-      if (ob.ok()) observed[id] += (*ob)["observed"].get<long>();
-    }
-    steps++;
-    if (!tr.ok() || !ob.ok()) {
-      step_errors++;
-      std::fprintf(stderr, "rmx-soak: step on %s: %s\n", id.c_str(), (!tr.ok() ? tr.status() : ob.status()).ToString().c_str());
-    }
-  };
-  // Warm-up: one round, so every daemon has trained and met every peer before memory is measured.
-  for (const auto& id : ids) step(id);
-  std::this_thread::sleep_for(std::chrono::seconds(3));
-  for (const auto& id : ids) {
-    rss0[id] = rss_max[id] = RssKb((*team)->Pid(id));
-    cpu0[id] = CpuSeconds((*team)->Pid(id));
-  }
-  const auto t0 = Clock::now();
-  const auto end = t0 + std::chrono::duration<double>(seconds);
-  auto next = t0;
-  size_t k = 0;
-  while (Clock::now() < end) {
-    step(ids[k++ % ids.size()]);
-    if (k % ids.size() == 0)
-      for (const auto& id : ids) rss_max[id] = std::max(rss_max[id], RssKb((*team)->Pid(id)));
-    next += std::chrono::milliseconds(period_ms);
-    std::this_thread::sleep_until(next);
-  }
-  const double run_s = std::chrono::duration<double>(Clock::now() - t0).count();
-  std::this_thread::sleep_for(std::chrono::seconds(settle_s));
-
-  std::printf("rmx-soak: %d daemons, %.0f s, %ld steps (%ld failed), period %d ms, %d contexts per step\n", robots,
-              run_s, steps, step_errors, period_ms, contexts);
-  std::printf("%-8s %9s %9s %9s %7s %9s %9s %6s %10s %10s %8s\n", "robot", "rss0_MB", "rss_end", "growth", "cpu_%",
-              "versions", "held", "lost", "duplicate", "member_in", "m_lost");
-  long total_lost = 0, total_dup_versions = 0, total_member_lost = 0, died = 0;
-  for (const auto& me : ids) {
-    const pid_t pid = (*team)->Pid(me);
-    const long rss1 = RssKb(pid);
-    const double cpu = CpuSeconds(pid) - cpu0[me];
-    long expected = 0, held = 0, lost = 0, dup = 0;
-    for (const auto& owner : ids) {
-      if (owner == me) continue;
-      auto show = (*team)->Call(me, "show", {{"model", owner + "/color"}});
-      std::multiset<uint64_t> versions;
-      if (show.ok())
-        for (const auto& h : (*show)["history"]) versions.insert(h["version"].get<uint64_t>());
-      for (uint64_t v : published[owner]) {
-        expected++;
-        if (versions.count(v)) held++;
-        else lost++;
-      }
-      for (uint64_t v : std::set<uint64_t>(versions.begin(), versions.end())) dup += long(versions.count(v)) - 1;
-    }
-    auto stats = (*team)->Call(me, "stats");
-    auto maps = (*team)->Call(me, "mappings");
-    long member_in = 0, member_expected = 0;
-    for (const auto& owner : ids)
-      if (owner != me) member_expected += observed[owner];
-    if (maps.ok())
-      for (const auto& p : (*maps)["peer_observations"]) member_in += p["observations"].get<long>();
-    if (!stats.ok()) died++;
-    const long redelivered = stats.ok() ? (*stats)["counters"].value("models_duplicate", 0L) : -1;
-    std::printf("%-8s %9.1f %9.1f %9.1f %7.2f %9ld %9ld %6ld %10ld %10ld %8ld\n", me.c_str(), rss0[me] / 1024.0,
-                rss1 / 1024.0, (rss1 - rss0[me]) / 1024.0, 100.0 * cpu / run_s, expected, held, lost, dup, member_in,
-                member_expected - member_in);
-    (void)redelivered;
-    total_lost += lost;
-    total_dup_versions += dup;
-    total_member_lost += member_expected - member_in;
-  }
-  std::printf("rmx-soak: versions lost %ld, versions stored twice %ld, memberships lost %ld, daemons not answering %ld\n",
-              total_lost, total_dup_versions, total_member_lost, died);
-  return total_lost == 0 && total_member_lost == 0 && died == 0 && step_errors == 0 ? 0 : 1;
+  Soak soak(o, std::move(*team), std::move(ids));
+  soak.Run();
+  return soak.Report();
 }
