@@ -74,10 +74,9 @@ class Team:
                    os.path.join(self.workdir, f"{robot}.log"))
         self.daemons[robot] = d
         if wait:
-            import rmx
-            c = rmx.Client(domain=self.domain, robot=robot, timeout=2)
             try:
-                wait_until(lambda: d.proc.poll() is None and c.stats(), 20, what=f"{robot} to answer")
+                wait_until(lambda: d.proc.poll() is None and fresh_client(self.domain, robot, 2).stats(), 40,
+                           what=f"{robot} to answer")
             except BaseException:
                 print(self.logs())
                 raise
@@ -89,6 +88,14 @@ class Team:
 
     def logs(self):
         return "".join(f"--- {r} (exit {d.proc.poll()})\n{d.log()}\n" for r, d in self.daemons.items())
+
+
+def fresh_client(domain, robot, timeout):
+    """A client with a DDS participant of its own, for one attempt of a wait: a participant that missed
+    the daemons' discovery under load (CI saw one not match a live robot for 20 s) is not asked again;
+    the next attempt discovers them afresh. The participant is deleted with the client."""
+    import rmx
+    return rmx.Client(domain=domain, robot=robot, timeout=timeout)
 
 
 def demo_config(name):
@@ -114,14 +121,12 @@ def sim_rows(*args):
 def demo_team_fixture(domain, workdir):
     """robot-a (RGB) and robot-b (HSV) from config/demo, each holding the other's colour model; a
     generator for a pytest fixture (the team is killed when it resumes)."""
-    import rmx
     team = Team(domain, workdir)
     try:
         team.start("robot-a", demo_config("robot-a"))
         team.start("robot-b", demo_config("robot-b"))
         for me, peer in (("robot-a", "robot-b"), ("robot-b", "robot-a")):
-            c = rmx.Client(domain=domain, robot=me, timeout=3)
-            wait_until(lambda: any(m["learner"] == "color" for m in c.models(peer=peer)), 20,
+            wait_until(lambda: any(m["learner"] == "color" for m in fresh_client(domain, me, 3).models(peer=peer)), 40,
                        what=f"{me} to hold {peer}'s colour model")
     except BaseException:
         print(team.logs())
