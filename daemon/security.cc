@@ -5,6 +5,7 @@
 
 #include <climits>
 #include <cstdlib>
+#include <optional>
 
 #include "core/cbor.h"
 
@@ -20,10 +21,16 @@ std::string Hex(const core::Bytes& b) {
   return s;
 }
 
-core::Bytes Unhex(const std::string& s) {
+// The bytes Hex wrote, or nothing when `s` is not such a string (a garbled store value).
+std::optional<core::Bytes> Unhex(const std::string& s) {
+  auto v = [](char c) { return c >= '0' && c <= '9' ? c - '0' : c >= 'a' && c <= 'f' ? c - 'a' + 10 : -1; };
+  if (s.size() % 2 != 0) return std::nullopt;
   core::Bytes b;
-  auto v = [](char c) { return c <= '9' ? c - '0' : c - 'a' + 10; };
-  for (size_t i = 0; i + 1 < s.size(); i += 2) b.push_back(uint8_t(v(s[i]) << 4 | v(s[i + 1])));
+  for (size_t i = 0; i < s.size(); i += 2) {
+    const int hi = v(s[i]), lo = v(s[i + 1]);
+    if (hi < 0 || lo < 0) return std::nullopt;
+    b.push_back(uint8_t(hi << 4 | lo));
+  }
   return b;
 }
 
@@ -68,7 +75,9 @@ Result<std::unique_ptr<Security>> Security::Create(const core::Config& config, s
                   "<Cryptographic/></Security></Domain></CycloneDDS>";
   }
   if (auto held = store->GetMeta(kStoreKey)) {
-    auto doc = core::FromCbor(Unhex(*held));
+    const std::optional<core::Bytes> bytes = Unhex(*held);
+    if (!bytes) spdlog::error("stored revocation list is not the hex it was written as; ignored");
+    auto doc = bytes ? core::FromCbor(*bytes) : Result<core::Json>(Status::InvalidArgument("not hex"));
     if (doc.ok() && (*doc)["body"].is_binary() && (*doc)["sig"].is_binary()) {
       net::RevocationMsg m{"", 0, (*doc)["body"].get_binary(), (*doc)["sig"].get_binary()};
       auto r = s->Receive(m);
