@@ -351,8 +351,11 @@ TEST_F(ChunkedTransferTest, TwoReceiversOfOneModelCostTheSenderOneModel) {
   ASSERT_TRUE(c.WaitDelivered(1));
   EXPECT_EQ(delivered_[0].payload, v1.payload);
   EXPECT_EQ(c.delivered[0].payload, v1.payload);
-  // Each chunk was written once, on rmx/SharedChunk, and both took it (without sharing: twice).
-  EXPECT_EQ(Count("chunk_bytes_sent"), v1.payload.size());
+  // The chunks were written on rmx/SharedChunk and both took them: less than one copy per receiver
+  // (without sharing: exactly two). Not exactly one: a request that reaches the sender after the
+  // chunk's repeat window is served again (CI saw one 6 MB model cost 6.2 MB).
+  EXPECT_GE(Count("chunk_bytes_sent"), v1.payload.size());
+  EXPECT_LT(Count("chunk_bytes_sent"), 2 * v1.payload.size());
   EXPECT_EQ(Count("chunks_shared"), Count("chunks_sent"));
   EXPECT_EQ(Count("chunk_bytes_received"), v1.payload.size());
   EXPECT_EQ(c.Count("chunk_bytes_received"), v1.payload.size());
